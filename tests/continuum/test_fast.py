@@ -257,15 +257,18 @@ def _spy_last(monkeypatch) -> dict:
 def _same_surfaces(ref_codes, fast: WarpMPM) -> None:
     """Warp's return ended on the reference's surface, particle by particle.
 
-    One exception, a degenerate case: a hydrostatic tension trial (q* = 0 in the reference's
-    SVD, q* ~ 1e-11 Pa from the kernel's closed-form eigenvalues) returns to the apex; the
-    reference's shear Newton ends at q = 0 and falls through to APEX, the kernel's at q ~ 1e-13
-    and reports SHEAR. The stresses are the same to round-off (checked here at those points).
+    One exception, a degenerate case: a stress-free point of the cohesionless soil sits on the
+    apex, where the elastic, shear and apex states coincide. A hydrostatic tension trial (q* = 0
+    in the reference's SVD, q* ~ 1e-11 Pa from the kernel's closed-form eigenvalues) returns to
+    the apex; the reference's shear Newton ends at q = 0 and falls through to APEX, the
+    kernel's at q ~ 1e-13 and reports SHEAR. In the next step the reference's trial there is
+    exactly stress-free (ELASTIC) and the kernel's 1e-10 Pa off the apex (SHEAR). The stresses
+    are the same to round-off (checked here at those points).
     """
     codes = fast.surface
     diff = np.flatnonzero(codes != ref_codes)
     pairs = set(zip(ref_codes[diff].tolist(), codes[diff].tolist(), strict=True))
-    assert pairs <= {(APEX, SHEAR)}
+    assert pairs <= {(APEX, SHEAR), (ELASTIC, SHEAR)}
     scale = max(np.abs(fast.sigma).max(), 1.0)
     assert np.abs(fast.sigma[diff]).max(initial=0.0) < 1e-10 * scale
 

@@ -11,7 +11,8 @@ The step is :mod:`terramech.continuum.mpm_reference`'s, in float64:
 1. **P2G** (kernel ``p2g``): quadratic B-spline weights of the 3 x 3 nodes around a particle,
    mass ``w m`` and APIC momentum ``w (m v + (m C - dt V sigma 4/dx^2)(x_i - x_p))`` added into
    a grid. On the CPU the particles are cut into ``threads`` contiguous slabs, each launched from
-   its own host thread into its own private grid (``wp.launch`` releases the GIL while the
+   its own host thread (slab 0 from the calling thread, the others from a pool) into its own
+   private grid (``wp.launch`` releases the GIL while the
    kernel runs, and one CPU launch runs on one core, so no two writers share a grid); on CUDA
    one launch covers every particle and the adds are atomic.
 2. **Grid** (kernel ``grid``): the private grids are summed (the reduction) and cleared,
@@ -78,7 +79,7 @@ import importlib
 import math
 import os
 import threading
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 from functools import cache
 from typing import Any
 
@@ -765,9 +766,20 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         half = f8(0.5) * (b[0, 0] - b[1, 1])
         r = wp.sqrt(half * half + b[0, 1] * b[0, 1])
         mid = f8(0.5) * (b[0, 0] + b[1, 1])
-        th = f8(0.5) * wp.atan2(f8(2.0) * b[0, 1], b[0, 0] - b[1, 1])
-        c = wp.cos(th)
-        s = wp.sin(th)
+        # the first eigenvector (c, s) from a row of b - lambda_2 I or of b - lambda_1 I,
+        # whichever has no cancellation (no atan2, cos, sin); (1, 0) where b is isotropic
+        c = f8(1.0)
+        s = f8(0.0)
+        if r > f8(0.0):
+            if half >= f8(0.0):
+                c = half + r
+                s = b[0, 1]
+            else:
+                c = b[0, 1]
+                s = r - half
+            inv_u = f8(1.0) / wp.sqrt(c * c + s * s)
+            c = c * inv_u
+            s = s * inv_u
         e1 = f8(0.5) * wp.log(mid + r)
         e2 = f8(0.5) * wp.log(mid - r)
         e3 = wp.log(fzz[p])
@@ -805,13 +817,16 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
             s3 = -pn + f8(2.0) * Gj * d3 * scale
             eps_vp[p] = eps_vp[p] + (ptr - pn) / Kj
         eps_qp[p] = eps_qp[p] + (qtr - qn) / (f8(3.0) * Gj)
-        fzz[p] = wp.exp(n3)
         szz[p] = s3
         u1 = vec2(c, s)
         u2 = vec2(-s, c)
         P1 = wp.outer(u1, u1)
         P2 = wp.outer(u2, u2)
-        Fe[p] = (wp.exp(n1 - e1) * P1 + wp.exp(n2 - e2) * P2) * F
+        if plastic:
+            fzz[p] = wp.exp(n3)
+            Fe[p] = (wp.exp(n1 - e1) * P1 + wp.exp(n2 - e2) * P2) * F
+        else:  # an elastic step keeps the trial state: F_e = F_e*, fe_zz unchanged
+            Fe[p] = F
         sigma[p] = s1 * P1 + s2 * P2
 
     i4 = wp.int32
@@ -931,18 +946,53 @@ def _default_threads() -> int:
 class _HostStepper:
     """What the 2D and 3D Warp solvers share: stepping a duration, the host threads, state copies.
 
-    The subclass sets ``dt`` [s], ``device``, ``_wp`` (the warp module), ``_pool`` (its host
-    threads or None) and ``_s`` (name -> Warp array), and defines :meth:`step`.
+    The subclass sets ``dt`` [s], ``device``, ``_wp`` (the warp module), ``threads``,
+    ``_pool`` (``threads - 1`` host threads, or None), ``_barrier``, ``_cmds`` (each slab's
+    recorded P2G, grid and G2P launches) and ``_s`` (name -> Warp array), and defines
+    :meth:`step`.
     """
 
     dt: float
     device: str
+    threads: int
     _wp: Any
     _pool: ThreadPoolExecutor | None
+    _barrier: threading.Barrier | None
+    _cmds: list[list[Any]]
     _s: dict[str, Any]
 
     def step(self) -> None:  # pragma: no cover - defined by the solvers
         raise NotImplementedError
+
+    def _work(self, k: int) -> None:
+        """Slab ``k``'s three launches, a barrier among the slabs before the second and third."""
+        try:
+            for stage, cmd in enumerate(self._cmds[k]):
+                if stage and self._barrier is not None:
+                    self._barrier.wait()
+                if cmd is not None:  # (a thread may have no G2P chunk: Warp records None)
+                    cmd.launch()
+        except BaseException:
+            if self._barrier is not None:  # release the other slabs' threads
+                self._barrier.abort()
+            raise
+
+    def _launch_slabs(self) -> None:
+        """Run every slab's launches: slab 0 on the calling thread, the others on the pool.
+
+        Slab 0 runs here rather than on a pool thread: handing it to a pool thread and waiting
+        for it cost two thread wake-ups per step (about 5 % of a 2D step at dx 10 mm).
+        """
+        if self._pool is None:
+            self._work(0)
+            return
+        futures = [self._pool.submit(self._work, k) for k in range(1, self.threads)]
+        try:
+            self._work(0)
+        finally:
+            wait(futures)
+        for f in futures:
+            f.result()
 
     def run(self, duration: float) -> None:
         """Advance by ``duration`` [s] (whole steps)."""
@@ -1093,7 +1143,7 @@ class WarpMPM(_HostStepper):
                     launch(self._k["g2p"], dim=n_g2p, inputs=q_in, device=dev, record_cmd=True),
                 ]
             )
-        self._pool = ThreadPoolExecutor(max_workers=T) if T > 1 else None
+        self._pool = ThreadPoolExecutor(max_workers=T - 1) if T > 1 else None
         self._barrier = threading.Barrier(T) if T > 1 else None
         # On the CPU a Warp array's .numpy() is a view of its memory: keep the views the host
         # reads and writes every step (the per-step .numpy() and .assign() calls cost about
@@ -1107,18 +1157,6 @@ class WarpMPM(_HostStepper):
         )
 
     # ------------------------------------------------------------------ stepping
-    def _work(self, k: int) -> None:
-        try:
-            for stage, cmd in enumerate(self._cmds[k]):
-                if stage and self._barrier is not None:
-                    self._barrier.wait()
-                if cmd is not None:  # (a thread may have no G2P chunk: Warp records None)
-                    cmd.launch()
-        except BaseException:
-            if self._barrier is not None:  # release the other slabs' threads
-                self._barrier.abort()
-            raise
-
     def step(self) -> None:
         """Advance one explicit step of length ``dt`` [s].
 
@@ -1145,11 +1183,7 @@ class WarpMPM(_HostStepper):
             par[1:] = body.kernel_parameters(t)
         if views is None:
             self._par.assign(par)
-        if self._pool is None:
-            self._work(0)
-        else:
-            for f in [self._pool.submit(self._work, k) for k in range(self.threads)]:
-                f.result()
+        self._launch_slabs()
         err = self._err.numpy() if views is None else views["err"]
         if err[0]:
             raise TerramechError(

@@ -468,7 +468,10 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         P1 = wp.outer(q1, q1)
         P2 = wp.outer(q2, q2)
         P3 = wp.outer(q3, q3)
-        Fe[p] = (wp.exp(n1 - e1) * P1 + wp.exp(n2 - e2) * P2 + wp.exp(n3 - e3) * P3) * F
+        if plastic:
+            Fe[p] = (wp.exp(n1 - e1) * P1 + wp.exp(n2 - e2) * P2 + wp.exp(n3 - e3) * P3) * F
+        else:  # an elastic step keeps the trial state: F_e = F_e*
+            Fe[p] = F
         sigma[p] = s1 * P1 + s2 * P2 + s3 * P3
 
     i4 = wp.int32
@@ -714,22 +717,10 @@ class WarpMPM3D(_HostStepper):
                     launch(self._k["g2p"], dim=n_g2p, inputs=q_in, device=dev, record_cmd=True),
                 ]
             )
-        self._pool = ThreadPoolExecutor(max_workers=T) if T > 1 else None
+        self._pool = ThreadPoolExecutor(max_workers=T - 1) if T > 1 else None
         self._barrier = threading.Barrier(T) if T > 1 else None
 
     # ------------------------------------------------------------------ stepping
-    def _work(self, k: int) -> None:
-        try:
-            for stage, cmd in enumerate(self._cmds[k]):
-                if stage and self._barrier is not None:
-                    self._barrier.wait()
-                if cmd is not None:  # (a thread may have no G2P chunk: Warp records None)
-                    cmd.launch()
-        except BaseException:
-            if self._barrier is not None:  # release the other slabs' threads
-                self._barrier.abort()
-            raise
-
     def step(self) -> None:
         """Advance one explicit step of length ``dt`` [s].
 
@@ -755,11 +746,7 @@ class WarpMPM3D(_HostStepper):
             par[1:15] = body.kernel_parameters(t)
             par[15] = body.face
         self._par.assign(par)
-        if self._pool is None:
-            self._work(0)
-        else:
-            for f in [self._pool.submit(self._work, k) for k in range(self.threads)]:
-                f.result()
+        self._launch_slabs()
         if self._err.numpy()[0]:
             raise TerramechError(
                 f"particles left the grid in the step to t = {t:.6g} s (dx {self.dx} m): the "

@@ -347,7 +347,7 @@ def write_snapshot(
     L, H = float(bed[0]), float(bed[1])
     x = np.asarray(sim.x, dtype=float) - lo
     px, ph = surface_profile(x, dx=float(sim.dx), spacing=spacing, lo=0.0, length=L, surface=H)
-    data = {
+    data: dict[str, Any] = {
         "time": np.array(float(sim.time)),
         "x": x,
         "eps_vp": np.asarray(sim.eps_vp, dtype=float),
@@ -361,7 +361,7 @@ def write_snapshot(
     stem = out / f"snapshot_{index:03d}"
     npz = stem.with_suffix(".npz")
     with open(npz, "wb") as fh:
-        np.savez_compressed(fh, **data)  # type: ignore[arg-type]
+        np.savez_compressed(fh, **data)
     png = None
     if image:
         png = stem.with_suffix(".png")

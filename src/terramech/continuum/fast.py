@@ -1100,6 +1100,16 @@ class WarpMPM(_HostStepper):
         self._par = wp.zeros(_NPAR, dtype=f8, device=dev)
         ii, jj = np.divmod(np.arange(self.nx * self.ny), self.ny)
         self._nodes = np.stack([ii * self.dx, jj * self.dx], axis=1)
+        # the nodes the grid kernel's walls act on (its own test, with a wider margin): the
+        # wall impulse is exactly zero elsewhere, so wall_force sums only these (a sum over
+        # the whole grid cost about 5 % of a 2D step at dx 10 mm)
+        xn, yn, tol = self._nodes[:, 0], self._nodes[:, 1], 1e-6 * self.dx
+        self._wall_nodes = np.flatnonzero(
+            (xn <= self.lo + tol)
+            | (xn >= self.hi[0] - tol)
+            | (yn <= self.lo + tol)
+            | (yn >= self.hi[1] - tol)
+        )
         if isinstance(m, DruckerPrager):
             tb = float(np.tan(np.radians(m.friction_angle)))
             tp = float(np.tan(np.radians(m.dilation_angle)))
@@ -1271,9 +1281,11 @@ class WarpMPM(_HostStepper):
     def wall_force(self) -> Array:
         """Force of the box walls on the soil in the last step [N m^-1], (2,)."""
         if self._views is not None:
-            return np.asarray(self._views["gimp"].sum(axis=0) / self.dt)
-        self._wp.synchronize_device(self.device)
-        return np.asarray(self._gimp.numpy(), float).reshape(-1, 2).sum(axis=0) / self.dt
+            imp = self._views["gimp"][self._wall_nodes]
+        else:
+            self._wp.synchronize_device(self.device)
+            imp = np.asarray(self._gimp.numpy(), float).reshape(-1, 2)[self._wall_nodes]
+        return np.asarray(imp.sum(axis=0) / self.dt)
 
     @property
     def grid_mass(self) -> float:

@@ -491,7 +491,7 @@ class RigidWheel:
             "position": position,
             "normal": fn * b,
             "tangential": ft * b,
-            "friction": np.broadcast_to(np.asarray(mu, dtype=float), angle.shape).copy(),
+            "friction": np.full(angle.shape, mu) if np.isscalar(mu) else np.asarray(mu, float),
         }
         self._bin(t, rc, angle, fn * b, ft * b)
         # the horizontal contributions split by sign (normal: row 0, tangential: row 1)
@@ -540,7 +540,8 @@ class RigidWheel:
                     ft[:, 0],
                 ]
             )
-            k = np.clip(((angle + np.pi) * (nb / (2.0 * np.pi))).astype(int), 0, nb - 1)
+            # arctan2's angles lie in [-pi, pi]: the bin is >= 0 and only +pi needs capping
+            k = np.minimum(((angle + np.pi) * (nb / (2.0 * np.pi))).astype(int), nb - 1)
             slots = (k[None, :] + nb * np.arange(len(self.BINNED))[:, None]).ravel()
             self._open_sum += np.bincount(slots, values, minlength=nb * len(self.BINNED)).reshape(
                 len(self.BINNED), nb

@@ -78,6 +78,7 @@ _CALIBRATION_KEYS = (
     "grid_3d_mm",
     "grid_dependence",
     "other_loads",
+    "other_slips",
     "speed_m_s",
     "walls",
     "date",
@@ -116,6 +117,8 @@ class BetaCalibration:
     other_loads : str
         What the calibrated beta gives at other loads of the same case against 3D runs
         there (measured; empty where none was run).
+    other_slips : str
+        The same at other slips of the case (measured; empty where none was run).
     speed : float
         Forward speed of the runs [m s^-1].
     walls : str
@@ -144,6 +147,7 @@ class BetaCalibration:
     grid_3d: float
     grid_dependence: str
     other_loads: str
+    other_slips: str
     speed: float
     walls: str
     date: str
@@ -176,6 +180,7 @@ def _calibration_from_entry(entry: Mapping[str, Any]) -> BetaCalibration:
         grid_3d=float(entry["grid_3d_mm"]) * 1e-3,
         grid_dependence=str(entry["grid_dependence"]),
         other_loads=str(entry.get("other_loads", "")),
+        other_slips=str(entry.get("other_slips", "")),
         speed=float(entry["speed_m_s"]),
         walls=str(entry["walls"]),
         date=str(entry["date"]),

@@ -400,3 +400,34 @@ def test_calibrated_policy_at_other_loads(load, dx):
     assert nt == pytest.approx(nt_3d, rel=CAL_NT_TOL)
     # the trend the seed reports (net traction grows with load), in 2D as in 3D
     assert (nt > _calibrated(dx)[1]) == (load > LOAD)
+
+
+# ------------------------------------------------------------------ the other slip
+# The calibration was made at 23 % slip only. The record's other_slips gives the 3D run at
+# Table 2's other slip, 11.1 % (dx 20 mm, 30 minutes on two threads, measured once): sinkage
+# 79.4 +- 0.5 mm, half-wheel NT 779.7 +- 8.3 N (at 23 %: 79.1 mm, 837.6 N). The claims are the
+# ones made at 23 % (sinkage 5 %, half-wheel NT 15 %). Measured in 2D (two threads): sinkage
+# 81.7 / 79.1 mm (+2.9 / -0.3 %), half-wheel NT 841.5 / 872.7 N (+7.9 / +11.9 %) at dx 40 /
+# 20 mm; at dx 10 mm 77.6 mm and 891.5 N (+14.3 %, close to the claim). NT grows with slip in
+# 2D too (+7.2 / +4.9 % to 23 %, against +7.4 % in 3D).
+OTHER_SLIP = 0.111
+REFERENCE_3D_OTHER_SLIP = (0.0794, 779.7, "79.4 +- 0.5 mm, NT 779.7 +- 8.3 N")
+
+
+@CAL_MARKS
+@pytest.mark.parametrize("dx", [0.04, pytest.param(0.02, marks=pytest.mark.slow)])
+def test_calibrated_policy_at_the_other_slip(dx):
+    sinkage_3d, nt_3d, quoted = REFERENCE_3D_OTHER_SLIP
+    cal = beta_calibration("norfolk-sandy-loam", kind=KIND)
+    assert quoted in cal.other_slips  # the record quotes the values tested here
+    run = simulate_wheel(
+        "norfolk-sandy-loam", dx=dx, speed=CAL_SPEED, beta_policy="calibrated",
+        walls=CAL_WALLS, **(SEED | {"slip": OTHER_SLIP}),
+    )  # fmt: skip
+    st = _steady(run)
+    assert st["sinkage"][0] == pytest.approx(sinkage_3d, rel=CAL_SINKAGE_TOL)
+    nt = st["net_traction"][0] / 2.0
+    assert nt == pytest.approx(nt_3d, rel=CAL_NT_TOL)
+    # the trend the seed reports (net traction grows with slip), in 2D as in 3D
+    assert nt_3d < cal.reference_net_traction
+    assert nt < _calibrated(dx)[1]

@@ -376,6 +376,23 @@ COARSE_LIGHT = pytest.mark.xfail(
 )
 
 
+def _against_3d(dx, case, sinkage_3d, nt_3d):
+    """2D at the calibrated beta on the calibration case changed by ``case``, against 3D.
+
+    Asserts the claims made at the calibration case (sinkage, half-wheel NT) and returns the
+    2D half-wheel NT [N].
+    """
+    run = simulate_wheel(
+        "norfolk-sandy-loam", dx=dx, speed=CAL_SPEED, beta_policy="calibrated",
+        walls=CAL_WALLS, **(SEED | case),
+    )  # fmt: skip
+    st = _steady(run)
+    assert st["sinkage"][0] == pytest.approx(sinkage_3d, rel=CAL_SINKAGE_TOL)
+    nt = st["net_traction"][0] / 2.0
+    assert nt == pytest.approx(nt_3d, rel=CAL_NT_TOL)
+    return nt
+
+
 @CAL_MARKS
 @pytest.mark.parametrize(
     ("load", "dx"),
@@ -390,14 +407,7 @@ def test_calibrated_policy_at_other_loads(load, dx):
     sinkage_3d, nt_3d, quoted = REFERENCE_3D_OTHER_LOADS[load]
     cal = beta_calibration("norfolk-sandy-loam", kind=KIND)
     assert quoted in cal.other_loads  # the record quotes the values tested here
-    run = simulate_wheel(
-        "norfolk-sandy-loam", dx=dx, speed=CAL_SPEED, beta_policy="calibrated",
-        walls=CAL_WALLS, **(SEED | {"load": load}),
-    )  # fmt: skip
-    st = _steady(run)
-    assert st["sinkage"][0] == pytest.approx(sinkage_3d, rel=CAL_SINKAGE_TOL)
-    nt = st["net_traction"][0] / 2.0
-    assert nt == pytest.approx(nt_3d, rel=CAL_NT_TOL)
+    nt = _against_3d(dx, {"load": load}, sinkage_3d, nt_3d)
     # the trend the seed reports (net traction grows with load), in 2D as in 3D
     assert (nt > _calibrated(dx)[1]) == (load > LOAD)
 
@@ -420,14 +430,7 @@ def test_calibrated_policy_at_the_other_slip(dx):
     sinkage_3d, nt_3d, quoted = REFERENCE_3D_OTHER_SLIP
     cal = beta_calibration("norfolk-sandy-loam", kind=KIND)
     assert quoted in cal.other_slips  # the record quotes the values tested here
-    run = simulate_wheel(
-        "norfolk-sandy-loam", dx=dx, speed=CAL_SPEED, beta_policy="calibrated",
-        walls=CAL_WALLS, **(SEED | {"slip": OTHER_SLIP}),
-    )  # fmt: skip
-    st = _steady(run)
-    assert st["sinkage"][0] == pytest.approx(sinkage_3d, rel=CAL_SINKAGE_TOL)
-    nt = st["net_traction"][0] / 2.0
-    assert nt == pytest.approx(nt_3d, rel=CAL_NT_TOL)
+    nt = _against_3d(dx, {"slip": OTHER_SLIP}, sinkage_3d, nt_3d)
     # the trend the seed reports (net traction grows with slip), in 2D as in 3D
     assert nt_3d < cal.reference_net_traction
     assert nt < _calibrated(dx)[1]

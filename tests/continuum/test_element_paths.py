@@ -1,4 +1,4 @@
-"""Stress-controlled element tests: one material point on a drained triaxial compression path.
+"""Element tests: material points on drained triaxial (compression, extension) and undrained paths.
 
 A conventional (stress-controlled) triaxial test drives the axial log strain in increments
 and holds the lateral stress at the confining pressure: each increment solves for the lateral
@@ -21,7 +21,13 @@ Checks, each against the model's own functions (``hardening``, ``cap_position``,
   elastic below ``p_b(0)``; a triaxial leg from the normally consolidated state compacts and
   hardens, stays on the composite yield surface at the cap position ``p_a`` of its measured
   plastic volumetric strain, flows normally to the cap (associated flow), and ends on the
-  surface, below the shear line, with that ``p_a``.
+  surface, below the shear line, with that ``p_a``;
+- triaxial extension (the cone): with ABAQUS's K = 1 the same cone bounds extension, met at
+  ``q_f = (sigma_c tan(beta) + d) / (1 + tan(beta) / 3)``, with the same flow rule;
+- undrained (constant total volume) shear: the cone keeps ``p`` while elastic and, on the cone,
+  raises it by ``(K / J) tan(psi) d eps_q^p`` (the plastic dilation taken back elastically);
+  the cap's normally consolidated soil is contractive, ``p`` falls while the cap hardens, and
+  the path stops at the cap's top ``p = p_a``, where associated flow on the cap is isochoric.
 """
 
 from collections.abc import Callable
@@ -126,6 +132,11 @@ class MaterialPoints:
         a = abs(axial)
         x = _solve_increasing(residual, np.full(n, -0.5 * a), np.full(n, 2.0 * a), 1e-10 * sigma_c)
         self._accept(strain(x))
+
+    def undrained(self, axial):
+        """One axial log-strain increment ``axial`` [-] at constant total volume (the lateral
+        log strains take ``-axial / 2`` each, so ``J`` stays where it is)."""
+        self._accept(np.tile([axial, -0.5 * axial, -0.5 * axial], (self.total.shape[0], 1)))
 
     def column(self, name):
         return np.array([row[name] for row in self.rows])
@@ -273,3 +284,116 @@ def test_cap_triaxial_leg_hardens_and_ends_on_the_surface_with_its_cap_position(
     assert np.all(Fs[-1] <= 1e-8 * pa[-1])
     tb = np.tan(b)
     assert np.all(q[-1] < (sigma_c * tb + m.cohesion) / (1.0 - tb / 3.0))
+
+
+# ------------------------------------------------------------------ extension, undrained
+@pytest.mark.parametrize("name", DP_SOILS)
+def test_drucker_prager_triaxial_extension_meets_the_same_cone(name):
+    # ABAQUS's K = 1 (the only flow-stress ratio implemented): the cone has one strength in
+    # compression and extension, so the extension path p = sigma_c - q/3 meets q = p tan(beta)
+    # + d at q_f = (sigma_c tan(beta) + d) / (1 + tan(beta) / 3), below the compression peak
+    model, pressures = DP_SOILS[name]
+    sigma_c = np.array(pressures)
+    points = MaterialPoints(model, sigma_c.size)
+    _consolidate(points, sigma_c, 5)
+    for _ in range(120):
+        points.triaxial(+0.002, sigma_c)  # the axial strain extends
+    p, q, surface = points.column("p"), points.column("q"), points.column("surface")
+    stress = points.column("stress")
+    lateral = np.broadcast_to(-sigma_c, stress.shape[:2])
+    np.testing.assert_allclose(stress[:, :, 1], lateral, rtol=1e-9)
+    np.testing.assert_allclose(p, sigma_c - q / 3.0, rtol=1e-9)  # the extension path
+    assert np.all(stress[:, :, 0] > stress[:, :, 1])  # the axial stress is the major one
+    tb = np.tan(np.radians(model.friction_angle))
+    d = model.cohesion
+    q_ext = (sigma_c * tb + d) / (1.0 + tb / 3.0)
+    first = np.argmax(surface == SHEAR, axis=0)
+    assert np.all(surface[-1] == SHEAR) and np.all(first > 3)
+    for j in range(sigma_c.size):
+        assert np.all(surface[: first[j], j] == ELASTIC)
+        assert np.all(surface[first[j] :, j] == SHEAR)
+        np.testing.assert_allclose(q[first[j] :, j], q_ext[j], rtol=1e-9)
+    assert np.all(q_ext < (sigma_c * tb + d) / (1.0 - tb / 3.0))  # below compression's peak
+    # the same flow rule as in compression
+    ev, eq = points.column("plastic_volumetric"), points.column("plastic_shear")
+    flowing = (surface[1:] == SHEAR) & (surface[:-1] == SHEAR)
+    assert flowing.sum() > 100
+    tp = np.tan(np.radians(model.dilation_angle))
+    np.testing.assert_allclose(-np.diff(ev, axis=0)[flowing], tp * np.diff(eq, axis=0)[flowing],
+                               rtol=1e-7, atol=1e-12)  # fmt: skip
+
+
+@pytest.mark.parametrize("name", DP_SOILS)
+def test_drucker_prager_undrained_shear(name):
+    # constant total volume from an isotropic state p0: while elastic, the volumetric elastic
+    # strain and so p stay put; on the cone, plastic dilation tan(psi) d eps_q^p must be taken
+    # back by elastic compression, so p grows by (K / J) tan(psi) d eps_q^p and q climbs the
+    # cone with it (the undrained strength of a dilatant soil grows without bound); with
+    # psi = 0 (the seed's soils) p stays at p0 and q stops at p0 tan(beta) + d
+    model, pressures = DP_SOILS[name]
+    sigma_c = np.array(pressures)
+    points = MaterialPoints(model, sigma_c.size)
+    _consolidate(points, sigma_c, 5)
+    J0 = np.exp(points.total.sum(axis=1))
+    for _ in range(150):
+        points.undrained(-0.002)
+    np.testing.assert_allclose(np.exp(points.total.sum(axis=1)), J0, rtol=1e-12)
+    p, q, surface = points.column("p"), points.column("q"), points.column("surface")
+    tb = np.tan(np.radians(model.friction_angle))
+    tp = np.tan(np.radians(model.dilation_angle))
+    d = model.cohesion
+    first = np.argmax(surface == SHEAR, axis=0)
+    assert np.all(surface[-1] == SHEAR) and np.all(first > 3)
+    for j in range(sigma_c.size):
+        assert np.all(surface[: first[j], j] == ELASTIC)
+        assert np.all(surface[first[j] :, j] == SHEAR)
+        np.testing.assert_allclose(p[: first[j], j], sigma_c[j], rtol=1e-9)  # elastic: p0
+        np.testing.assert_allclose(q[first[j] :, j], p[first[j] :, j] * tb + d, rtol=1e-9)
+    on = (surface[1:] == SHEAR) & (surface[:-1] == SHEAR)
+    assert on.sum() > 100
+    dp = np.diff(p, axis=0)[on]
+    deq = np.diff(points.column("plastic_shear"), axis=0)[on]
+    K = np.broadcast_to(model.bulk_modulus / J0, surface.shape)[1:][on]
+    np.testing.assert_allclose(dp, K * tp * deq, rtol=1e-6, atol=1e-9 * sigma_c.max())
+    if model.dilation_angle == 0.0:
+        np.testing.assert_allclose(p, np.broadcast_to(sigma_c, p.shape), rtol=1e-9)
+        np.testing.assert_allclose(q.max(axis=0), sigma_c * tb + d, rtol=1e-9)
+    else:
+        assert np.all(p[-1] > 1.4 * sigma_c) and np.all(np.diff(p[1:], axis=0)[on[1:]] > 0)
+
+
+def test_cap_undrained_shear_of_a_normally_consolidated_soil_ends_at_the_cap_top():
+    # a loose (normally consolidated) soil sheared at constant volume: plastic compaction on
+    # the cap must be taken back by elastic expansion, so p falls while q and p_a grow, until
+    # the state reaches the top of the cap, p = p_a, where associated flow on the cap is
+    # isochoric (d eps_v^p / d eps_q^p = c^2 (p - p_a) / (R^2 q) = 0): the undrained
+    # critical state, after which nothing changes
+    m = CAP_SOIL
+    pb0 = float(m.hardening(0.0))
+    sigma_c = pb0 * np.array([1.5, 2.0, 3.0])
+    points = MaterialPoints(m, sigma_c.size)
+    _consolidate(points, sigma_c, 6)
+    J0 = np.exp(points.total.sum(axis=1))
+    evp0 = points.eps_vp.copy()
+    for _ in range(150):
+        points.undrained(-0.002)
+    np.testing.assert_allclose(np.exp(points.total.sum(axis=1)), J0, rtol=1e-12)
+    p, q, surface = points.column("p"), points.column("q"), points.column("surface")
+    evp = points.column("plastic_volumetric")
+    np.testing.assert_allclose(points.column("eps_vp"), evp, atol=1e-12)
+    pa = m.cap_position(evp)
+    # plastic from the first increment (on the cap at the start), always on the cap, on the
+    # composite surface at the cap position of the measured plastic strain
+    assert np.all(surface == CAP)
+    np.testing.assert_allclose(q, m.envelope(p, pa), rtol=1e-7, atol=1e-7 * pb0)
+    assert np.all(p >= pa * (1.0 - 1e-9))
+    # contractive: p falls, the cap hardens, q grows
+    assert np.all(np.diff(p, axis=0) < 0) and np.all(np.diff(evp, axis=0) > 0)
+    assert np.all(np.diff(q, axis=0) > 0) and np.all(evp[0] > evp0)
+    assert np.all(p[-1] < 0.9 * sigma_c)
+    # the elastic volumetric strain took back every plastic compaction: K/J (eps_v^p - e0)
+    np.testing.assert_allclose(p[-1] - p[0], -(m.bulk_modulus / J0) * (evp[-1] - evp[0]),
+                               rtol=1e-6)  # fmt: skip
+    # the end: the cap top, and the path has stopped
+    np.testing.assert_allclose(p[-1], pa[-1], rtol=1e-5)
+    assert np.all(np.abs(np.diff(p, axis=0)[-1]) < 1e-3 * np.abs(p[-1] - p[0]))

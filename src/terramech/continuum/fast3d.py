@@ -25,9 +25,16 @@ kernel, the wheel's own update in Python).
    its node.
 3. **G2P** (kernel ``g2p``): ``v_p``, ``C_p``, ``x_p``, ``J``, ``F_e* = (I + dt C) F_e``; the
    principal stretches and directions of ``b = F_e* F_e*^T`` by cyclic **Jacobi rotations**
-   (exact float64 Givens rotations until the off-diagonal part is below 1e-36 of the diagonal,
-   at most 10 sweeps; the reference uses LAPACK's ``eigh``: the same decomposition to
-   round-off); the return mapping with moduli ``K/J``, ``mu/J``, which is the **2D kernel's
+   (float64 Givens rotations until the off-diagonal part is below 1e-36 of the diagonal, at
+   most 10 sweeps; the reference uses LAPACK's ``eigh``: the same decomposition to
+   round-off). The rotations are **warm-started** from the particle's principal directions
+   of the step before (kept in a state array, ``Q_b``): ``b`` changes by ``dt C`` a step, so
+   ``Q_b^T b Q_b`` is diagonal but for about ``1e-4`` of it and two sweeps finish it instead
+   of three or four from the identity; a rotation whose angle is below 1e-3 takes its
+   ``tan`` and ``cos`` from their series (to 1e-17, one division instead of two square roots
+   and two divisions), and one whose element is already below the threshold is skipped.
+   Only the directions' order and signs depend on the start, and nothing computed from them
+   does. The return mapping with moduli ``K/J``, ``mu/J``, which is the **2D kernel's
    own** ``wp.func`` (``pq_return`` of :mod:`terramech.continuum.fast`): the closed-form
    Drucker-Prager return with apex and tension cut-off, as
    :mod:`terramech.continuum.constitutive` states it, or the Drucker-Prager/Cap return
@@ -106,31 +113,51 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     bspline = wp.func(bspline)
 
     def rotation(app, aqq, apq):  # pragma: no cover - runs inside Warp
-        """Jacobi rotation (c, s, t) that zeroes a_pq (Numerical Recipes' convention)."""
+        """Jacobi rotation (c, s, t) that zeroes a_pq (Numerical Recipes' convention).
+
+        Skipped (the identity) where ``a_pq^2 <= 1e-36 (a_pp^2 + a_qq^2)``, the sweep's own
+        threshold. Below an angle of 1e-3 (``|a_pq| < 1e-3 |a_qq - a_pp|``) ``t = tan`` and
+        ``c = cos`` come from their series in ``u = a_pq / (a_qq - a_pp)``: ``t = u (1 - u^2
+        + 2 u^4)`` (next term ``5 u^7``) and ``c = 1 - t^2 / 2 + 3 t^4 / 8`` (next ``5 t^6 /
+        16``), both within 1e-17 relative there.
+        """
         c = f8(1.0)
         s = f8(0.0)
         t = f8(0.0)
-        if apq != f8(0.0):
-            th = (aqq - app) / (f8(2.0) * apq)
-            t = f8(1.0) / (wp.abs(th) + wp.sqrt(th * th + f8(1.0)))
-            if th < f8(0.0):
-                t = -t
-            c = f8(1.0) / wp.sqrt(t * t + f8(1.0))
+        if apq * apq > f8(1e-36) * (app * app + aqq * aqq):
+            gap = aqq - app
+            if wp.abs(apq) < f8(1e-3) * wp.abs(gap):
+                u = apq / gap
+                u2 = u * u
+                t = u * (f8(1.0) - u2 * (f8(1.0) - f8(2.0) * u2))
+                t2 = t * t
+                c = f8(1.0) - t2 * (f8(0.5) - f8(0.375) * t2)
+            else:
+                th = gap / (f8(2.0) * apq)
+                t = f8(1.0) / (wp.abs(th) + wp.sqrt(th * th + f8(1.0)))
+                if th < f8(0.0):
+                    t = -t
+                c = f8(1.0) / wp.sqrt(t * t + f8(1.0))
             s = t * c
         return vec3(c, s, t)
 
     rotation.__annotations__ = {"app": f8, "aqq": f8, "apq": f8}
     rotation = wp.func(rotation)
 
-    def sym_eig(b):  # pragma: no cover - runs inside Warp
-        """Eigenvalues and eigenvectors (columns of Q) of a symmetric 3 x 3 matrix."""
-        a00 = b[0, 0]
-        a11 = b[1, 1]
-        a22 = b[2, 2]
-        a01 = f8(0.5) * (b[0, 1] + b[1, 0])
-        a02 = f8(0.5) * (b[0, 2] + b[2, 0])
-        a12 = f8(0.5) * (b[1, 2] + b[2, 1])
-        Q = wp.identity(n=3, dtype=f8)
+    def sym_eig(b, Q0):  # pragma: no cover - runs inside Warp
+        """Eigenvalues and eigenvectors (columns of Q) of a symmetric 3 x 3 matrix ``b``.
+
+        ``Q0`` (orthogonal) is the start: the rotations diagonalise ``Q0^T b Q0`` and
+        accumulate on ``Q0``'s columns, so a ``Q0`` near ``b``'s eigenvectors saves sweeps.
+        """
+        a = wp.transpose(Q0) * b * Q0
+        a00 = a[0, 0]
+        a11 = a[1, 1]
+        a22 = a[2, 2]
+        a01 = f8(0.5) * (a[0, 1] + a[1, 0])
+        a02 = f8(0.5) * (a[0, 2] + a[2, 0])
+        a12 = f8(0.5) * (a[1, 2] + a[2, 1])
+        Q = Q0
         for _sweep in range(10):
             off = a01 * a01 + a02 * a02 + a12 * a12
             if off <= f8(1e-36) * (a00 * a00 + a11 * a11 + a22 * a22):
@@ -179,7 +206,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
                 Q[i, 2] = s * vp + c * Q[i, 2]
         return vec3(a00, a11, a22), Q
 
-    sym_eig.__annotations__ = {"b": mat3}
+    sym_eig.__annotations__ = {"b": mat3, "Q0": mat3}
     sym_eig = wp.func(sym_eig)
 
     def off_grid(bx, by, bz, nx, ny, nz):  # pragma: no cover - runs inside Warp
@@ -374,6 +401,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         v,
         C,
         Fe,
+        Qb,
         J,
         sigma,
         eps_vp,
@@ -424,7 +452,8 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         Jn = J[p] * wp.determinant(L)
         J[p] = Jn
         F = L * Fe[p]
-        lam, Q = sym_eig(F * wp.transpose(F))
+        lam, Q = sym_eig(F * wp.transpose(F), Qb[p])
+        Qb[p] = Q
         e1 = f8(0.5) * wp.log(lam[0])
         e2 = f8(0.5) * wp.log(lam[1])
         e3 = f8(0.5) * wp.log(lam[2])
@@ -543,6 +572,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
                 "v": arr_v,
                 "C": arr_m,
                 "Fe": arr_m,
+                "Qb": arr_m,
                 "J": arr_f,
                 "sigma": arr_m,
                 "eps_vp": arr_f,
@@ -656,6 +686,8 @@ class WarpMPM3D(_HostStepper):
             "v": put(ref.v, vec3),
             "C": put(ref.C, mat3),
             "Fe": put(ref.Fe, mat3),
+            # the principal directions of F_e F_e^T, the Jacobi's warm start (see sym_eig)
+            "Qb": put(np.linalg.eigh(ref.Fe @ np.swapaxes(ref.Fe, 1, 2))[1], mat3),
             "J": put(ref.J, f8),
             "sigma": put(ref.sigma, mat3),
             "eps_vp": put(ref.eps_vp, f8),
@@ -674,6 +706,15 @@ class WarpMPM3D(_HostStepper):
         self._gft = wp.zeros(shape, dtype=vec3, device=dev)
         self._gkind = wp.zeros(shape, dtype=wp.int32, device=dev)
         self._par = wp.zeros(16, dtype=f8, device=dev)
+        # the nodes of the box walls (the grid kernel's own wall test, with a wider margin):
+        # the wall impulse is exactly zero elsewhere, so wall_force sums only these
+        xn, yn, zn = self.nodes[:, 0], self.nodes[:, 1], self.nodes[:, 2]
+        tol = 1e-6 * self.dx
+        wall = (xn <= self.lo + tol) | (xn >= self.hi[0] - tol) | (yn <= self.lo + tol)
+        wall |= (yn >= self.hi[1] - tol) | (zn >= self.hi[2] - tol)
+        if not self.symmetry:
+            wall |= zn <= self.lo + tol
+        self._wall_nodes = np.flatnonzero(wall)
         if isinstance(m, DruckerPrager):
             tb = float(np.tan(np.radians(m.friction_angle)))
             tp = float(np.tan(np.radians(m.dilation_angle)))
@@ -699,7 +740,8 @@ class WarpMPM3D(_HostStepper):
             g_in += [self._gv, self._gimp, self._gmass, self._gfn, self._gft, self._gkind]
             q_in = [self._gv, self.dx, self.dt, m.bulk_modulus, m.shear_modulus, tb, tp]
             q_in += [m.cohesion, int(cut is not None), float(cut or 0.0), k]
-            q_in += [s[name] for name in ("x", "v", "C", "Fe", "J", "sigma", "eps_vp", "eps_qp")]
+            q_in += [s[name] for name in ("x", "v", "C", "Fe", "Qb", "J", "sigma")]
+            q_in += [s["eps_vp"], s["eps_qp"]]
             q_in += [self._surf, flag, self._cap["hs"], self._cap["hp"], self._cap["cp"], T]
             q_in += [self.n_particles, self._err]
             n_g2p = len(range(k, -(-self.n_particles // _G2P_CHUNK), T)) * _G2P_CHUNK
@@ -821,7 +863,8 @@ class WarpMPM3D(_HostStepper):
     def wall_force(self) -> Array:
         """Force of the box walls on the soil in the last step, half domain [N], (3,)."""
         self._wp.synchronize_device(self.device)
-        return np.asarray(self._gimp.numpy(), float).reshape(-1, 3).sum(axis=0) / self.dt
+        imp = np.asarray(self._gimp.numpy(), float).reshape(-1, 3)[self._wall_nodes]
+        return imp.sum(axis=0) / self.dt
 
     @property
     def grid_mass(self) -> float:

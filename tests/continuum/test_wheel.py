@@ -18,9 +18,11 @@ import pytest
 from terramech import TractionCurve
 from terramech.continuum.fast import warp_available
 from terramech.continuum.wheel import (
+    VERTICAL_BALANCE_RTOL,
     RigidWheel,
     SteadyState,
     SteadyStateWarning,
+    VerticalBalanceWarning,
     batch_mean,
     mser_truncation,
     simulate_wheel,
@@ -405,3 +407,51 @@ def test_plots(trend):
     with pytest.raises(ParameterError, match="quantity"):
         run.distributions().plot(quantities=("sinkage",))
     plt.close("all")
+
+
+def test_steady_state_warns_when_the_vertical_force_misses_the_load(driven):
+    # the driven wheel is in vertical balance (test_rolling_wheel_vertical_force_balance):
+    # no VerticalBalanceWarning; the same history with its contact force cut by 3 % warns,
+    # naming the force, the load and the shortfall
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        st = driven.steady_state()
+    assert not [w for w in caught if issubclass(w.category, VerticalBalanceWarning)]
+    fy, load = st["vertical_force"][0], st["load"][0]
+    assert abs(fy - load) <= VERTICAL_BALANCE_RTOL * load
+    history = dict(driven.history)
+    history["vertical_force"] = 0.97 * history["vertical_force"]
+    short = dataclasses.replace(driven, history=history)
+    expected = f"{(0.97 * fy - load) / load:+.1%}"
+    with pytest.warns(VerticalBalanceWarning, match="not in vertical equilibrium") as rec:
+        short.steady_state()
+    (message,) = [str(w.message) for w in rec if w.category is VerticalBalanceWarning]
+    assert f"{0.97 * fy:.5g}" in message and f"{load:.5g} N" in message and expected in message
+    assert issubclass(VerticalBalanceWarning, SteadyStateWarning)
+
+
+CLAY_BOUNCE = {
+    "load": 5800.0, "slip": 0.23, "kind": "drucker-prager", "speed": 0.6, "dx": 0.04,
+    "bed": (3.0, 0.5), "roll_distance": 1.6, "walls": "sticky", "solver": "warp", "threads": 2,
+    "beta_policy": "plane-strain",
+}  # fmt: skip
+
+
+@pytest.mark.filterwarnings("ignore::terramech.continuum.wheel.FarWallWarning")
+def test_a_bouncing_wheel_on_the_soft_clay_loam_warns_and_a_settled_one_balances():
+    # Decatur clay loam (E 199 kPa) at 5.8 kN and 0.6 m/s: undamped, the wheel overshoots
+    # the load ramp and keeps bouncing through the roll (sinkage 95-160 mm, period about
+    # 0.5 s; measured at dx 40 mm: mean vertical force 5690 of 5800 N); the same run with
+    # the loading phases damped (10 s^-1) and a 0.5 s hold settles before the roll and
+    # balances within 1 % (5778 N), with about a fifth of the standard error in sinkage
+    pytest.importorskip("warp")
+    with pytest.warns(VerticalBalanceWarning):
+        bouncing = simulate_wheel("decatur-clay-loam", **CLAY_BOUNCE).steady_state("second-half")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        settled = simulate_wheel(
+            "decatur-clay-loam", load_damping=10.0, hold_time=0.5, **CLAY_BOUNCE
+        ).steady_state("second-half")
+    assert not [w for w in caught if issubclass(w.category, VerticalBalanceWarning)]
+    assert settled["vertical_force"][0] == pytest.approx(5800.0, rel=VERTICAL_BALANCE_RTOL)
+    assert settled["sinkage"][1] < 0.3 * bouncing["sinkage"][1]

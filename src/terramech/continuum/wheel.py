@@ -73,7 +73,9 @@ pressure, rim shear stress and the horizontal parts of both) and sums them in bl
 steps, so :meth:`WheelRun.distributions` averages them over any window of whole blocks
 (the seed's Fig. 7). :meth:`WheelRun.steady_state` finds where the net traction becomes
 stationary (MSER-5 truncation and a batch-means drift test, :func:`steady_window`) and
-warns (:class:`SteadyStateWarning`) when it does not.
+warns (:class:`SteadyStateWarning`) when it does not, and
+(:class:`VerticalBalanceWarning`) when the mean vertical contact force there misses the load
+by more than 1 % (a wheel still sinking, or bouncing on a soft soil).
 
 Known limits: the grid contact acts at nodes, so the soil particles stop about ``dx`` short of
 the rim (a gap of order ``dx`` that shrinks with ``dx``; sinkage converges with the grid);
@@ -115,11 +117,13 @@ __all__ = [
     "DEFAULT_BED_DEPTH",
     "FAR_WALL_CLEARANCE",
     "HISTORY_UNITS",
+    "VERTICAL_BALANCE_RTOL",
     "FarWallWarning",
     "RigidWheel",
     "RimDistributions",
     "SteadyState",
     "SteadyStateWarning",
+    "VerticalBalanceWarning",
     "WheelRun",
     "batch_mean",
     "default_bed",
@@ -668,6 +672,20 @@ class SteadyStateWarning(UserWarning):
     """A wheel run's history did not become stationary in the averaging window."""
 
 
+class VerticalBalanceWarning(SteadyStateWarning):
+    """A wheel run's mean vertical contact force misses its load in the averaging window.
+
+    The wheel is then not in vertical equilibrium there: it still sinks or rises, or it
+    bounces on a soft soil and the window holds a fraction of a period. A
+    :class:`SteadyStateWarning`, so filters for that class cover it.
+    """
+
+
+#: The vertical force balance :meth:`WheelRun.steady_state` checks: the steady vertical
+#: contact force within this fraction of the load (issue 7's "within 1 %") [-].
+VERTICAL_BALANCE_RTOL = 0.01
+
+
 def mser_truncation(values: ArrayLike, batch_size: int = 5) -> tuple[int, bool]:
     """MSER-``batch_size`` truncation point of a time series (MSER-5 by default).
 
@@ -1141,6 +1159,9 @@ class WheelRun:
         SteadyStateWarning
             If ``quantity`` is not shown stationary in the window (the means are then of a
             drifting history).
+        VerticalBalanceWarning
+            If the mean vertical contact force misses the load by more than
+            :data:`VERTICAL_BALANCE_RTOL` (1 %) in the window.
         """
         if quantity not in self.history:
             raise ParameterError(
@@ -1157,6 +1178,19 @@ class WheelRun:
                 f"[{HISTORY_UNITS.get(quantity, '')}] across it (p = {p:.2g}){limit}; "
                 "the means are of a non-stationary history (roll further)",
                 SteadyStateWarning,
+                stacklevel=2,
+            )
+        fy, fy_sem = stats.get("vertical_force", (np.nan, np.nan))
+        load = stats.get("load", (np.nan, np.nan))[0]
+        if load > 0.0 and abs(fy - load) > VERTICAL_BALANCE_RTOL * load:
+            warnings.warn(
+                f"the wheel is not in vertical equilibrium in the {method} window "
+                f"({w[0]:.4g}, {w[1]:.4g}] s: its vertical contact force is {fy:.5g} +- "
+                f"{fy_sem:.2g} N against the load {load:.5g} N ({(fy - load) / load:+.1%}, "
+                f"more than {VERTICAL_BALANCE_RTOL:.0%}): it still sinks, or bounces on a soft "
+                "soil (roll further or slower, or settle it before the roll with "
+                "load_damping and hold_time)",
+                VerticalBalanceWarning,
                 stacklevel=2,
             )
         return SteadyState(

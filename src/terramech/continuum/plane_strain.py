@@ -15,10 +15,13 @@ Mohr-Coulomb friction angle it stands for depends on the stress path. Two matchi
   ``tan(beta) = 3 tan(phi) / sqrt(3 + 4 tan(phi)^2)``.
 
 So ``beta >= 60 deg`` (``tan(beta) >= sqrt(3)``) cannot fail in shear in plane strain with
-``psi = 0``: the seed's clay loam (70.18 deg) never reaches a limit state in 2D, and the sandy
-loam's 59.41 deg acts like phi = 77.6 deg. :func:`plane_strain_beta` gives the 2D beta that
-reproduces, in plane strain, the Mohr-Coulomb angle the 3D beta stands for in triaxial
-compression (59.41 deg -> 48.81 deg).
+``psi = 0``: the seed's clay loam (70.18 deg) never reaches a steady limit state in 2D, and
+the sandy loam's 59.41 deg acts like phi = 77.6 deg. (Transient states on the way to it do
+reach the cone: a 2D wheel on such a cone still yields, and its sinkage still depends on
+beta above 60 deg; docs/continuum.md, "The 2D beta policy".)
+
+:func:`plane_strain_beta` gives the 2D beta that reproduces, in plane strain, the
+Mohr-Coulomb angle the 3D beta stands for in triaxial compression (59.41 deg -> 48.81 deg).
 
 That is a strength match at one stress state, not a calibration of the 2D wheel: at the
 seed's case (5.8 kN, 23 % slip) on frictionless bin walls the 2D wheel under 48.81 deg sinks

@@ -34,7 +34,9 @@ kernel, the wheel's own update in Python).
    ``tan`` and ``cos`` from their series (to 1e-17, one division instead of two square roots
    and two divisions), and one whose element is already below the threshold is skipped.
    Only the directions' order and signs depend on the start, and nothing computed from them
-   does. The return mapping with moduli ``K/J``, ``mu/J``, which is the **2D kernel's
+   does. The directions are carried without re-orthonormalisation: the rotations keep them
+   orthogonal to round-off (``|Q_b^T Q_b - I|`` below 4e-14 after 1360 steps of a wheel run).
+   The return mapping with moduli ``K/J``, ``mu/J``, which is the **2D kernel's
    own** ``wp.func`` (``pq_return`` of :mod:`terramech.continuum.fast`): the closed-form
    Drucker-Prager return with apex and tension cut-off, as
    :mod:`terramech.continuum.constitutive` states it, or the Drucker-Prager/Cap return

@@ -9,6 +9,9 @@ schedule. The Table 2 study itself is tests/continuum/test_block_table.py (slow)
 import csv
 import io
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -142,6 +145,28 @@ def test_block_table_plumbing_on_the_tiny_bed(tmp_path):
     assert np.all(np.isfinite([float(r["net_traction [N]"]) for r in rows]))
 
 
+def test_block_table_warnings_come_once_each_from_worker_processes():
+    # the console script with two spawned worker processes (whose stderr is the terminal's):
+    # what the runs warn reaches stderr through the summaries, as the command's own one-line
+    # warnings, never as a worker's raw Python warning. The 0.05 m roll ends in the start
+    # transient, so the vertical force misses the load; --beta-policy calibrated off its
+    # grid warns in every condition and is said once
+    exe = Path(sys.executable).with_name("terramech")
+    if not exe.exists():
+        pytest.skip(f"console script not installed next to {sys.executable}")
+    args = [a if a != "raw" else "calibrated" for a in TINY]
+    args += ["--roll-distance", "0.05m", "--option", "hold_time=0", "--processes", "2"]
+    proc = subprocess.run([str(exe), "simulate", *args, "--block-table"], capture_output=True,
+                          text=True, timeout=600)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert lines and all(ln.startswith("terramech: warning: ") for ln in lines), lines
+    assert "Warning:" not in proc.stderr and ".py:" not in proc.stderr
+    assert any("misses the load by more than 1 % at" in ln for ln in lines)
+    assert sum("outside that calibration" in ln for ln in lines) == 1
+    assert len(lines) == len(set(lines))
+
+
 BAD = [
     (["--material", "norfolk", "--load", "5.8kN", "--slip", "0.2"], ["norfolk-sandy-loam"]),
     (["--load", "5.8kN", "--slip", "1"], ["slip must be < 1"]),
@@ -166,6 +191,8 @@ BAD = [
     (["--load", "5.8kN", "--slip", "0.2", "--checkpoint-every", "1s"], ["needs --checkpoint"]),
     (["--load", "5.8kN", "--slip", "0.2", "--restart", "nope.npz"], ["file not found"]),
     (["--load", "5.8kN", "--slip", "0.2", "--plot", "x.gif"], ["plot file must end"]),
+    (["--load", "5.8kN", "--slip", "0.2", "--device", "cuda:99"], ["device", "'cuda:99'"]),
+    (["--load", "5.8kN", "--slip", "0.2", "--device", "gpu", "--3d"], ["device must be"]),
 ]
 
 

@@ -486,6 +486,33 @@ def test_warp_refuses_what_it_does_not_implement():
         WarpMPM3D(ref)
 
 
+def test_a_device_this_machine_lacks_is_an_error_not_a_fall_back():
+    # "cuda:99" exists on no machine; solver="auto" must not quietly fall back to the numpy
+    # reference on the CPU for it
+    pytest.importorskip("warp")
+    from terramech.continuum.fast import check_device
+    from terramech.continuum.fast3d import WarpMPM3D
+
+    assert check_device("cpu") == "cpu"
+    with pytest.raises(ParameterError, match=r"device must be one this machine has: 'cuda:99'"):
+        check_device("cuda:99")
+    with pytest.raises(ParameterError, match=r"device must be 'cpu', 'cuda' or 'cuda:N'"):
+        check_device("gpu")
+    soil = DruckerPrager(youngs_modulus=1e6, poisson_ratio=0.3, friction_angle=30.0)
+    kw = dict(density=RHO, box=(0.2, 0.2, 0.1), dx=0.05, soil_size=(0.2, 0.1, 0.1))
+    with pytest.raises(ParameterError, match="'cuda:99'"):
+        WarpMPM3D(ReferenceMPM3D(soil, **kw), device="cuda:99")
+    for solver in ("auto", "warp"):
+        with pytest.raises(ParameterError, match="'cuda:99'"):
+            simulate_wheel_3d("norfolk-sandy-loam", slip=0.3, solver=solver, device="cuda:99",
+                              **SHORT)  # fmt: skip
+    from terramech.continuum import simulate_wheel
+
+    with pytest.raises(ParameterError, match="'cuda:99'"):
+        simulate_wheel("norfolk-sandy-loam", load=1500.0, slip=0.3, beta_policy="raw",
+                       solver="auto", device="cuda:99")  # fmt: skip
+
+
 @pytest.mark.parametrize("where", [(-1.0, 0.1, 0.1), (0.1, 0.1, 5.0), (0.1, np.nan, 0.1)])
 def test_warp_particle_off_the_grid_raises_rather_than_writing_outside_it(where):
     pytest.importorskip("warp")

@@ -46,6 +46,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from terramech.analysis.sweep import available_cores, run_sweep
+from terramech.continuum.fast import quiet_warp
 from terramech.curve import TractionCurve
 from terramech.errors import ParameterError
 from terramech.kinematics import (
@@ -177,8 +178,9 @@ def summarize_run(run: WheelRun, *, rut: bool = True) -> dict[str, Any]:
         <terramech.continuum.wheel.HISTORY_UNITS>`), ``window`` [s], ``reached`` (whether
         the steady-state test passed; None where the run does not say), ``rut_depth``
         [m] (:func:`~terramech.continuum.snapshots.rut_profile`; None where undefined) and
-        ``warnings`` (what the steady-state analysis warned, e.g. no steady state: recorded
-        here rather than printed from a worker process).
+        ``warnings`` (what the steady-state analysis warned, e.g. no steady state or a
+        vertical force off the load: recorded here rather than printed from a worker process;
+        :func:`run_condition` adds what the run itself warned).
     """
     from terramech.continuum.checkpoint import jsonable
     from terramech.continuum.snapshots import rut_profile
@@ -199,18 +201,6 @@ def summarize_run(run: WheelRun, *, rut: bool = True) -> dict[str, Any]:
     }
 
 
-def _quiet_warp() -> None:
-    import importlib
-
-    try:
-        warp = importlib.import_module("warp")
-    except ImportError:
-        return
-    level = getattr(warp, "LOG_WARNING", None)
-    if level is not None:
-        warp.config.log_level = level
-
-
 def run_condition(material: str | Mapping[str, Any], **options: Any) -> dict[str, Any]:
     """One wheel run, summarised (:func:`summarize_run`): the sweep's task function.
 
@@ -228,14 +218,25 @@ def run_condition(material: str | Mapping[str, Any], **options: Any) -> dict[str
     dict
     """
     if multiprocessing.parent_process() is not None:
-        _quiet_warp()  # a worker process: Warp's greeting would land in the parent's stdout
-    if not options.pop("three_d", False):
-        from terramech.continuum.wheel import simulate_wheel
+        quiet_warp()  # a worker process: Warp's start-up would land on the parent's terminal
+    three_d = bool(options.pop("three_d", False))
+    # what the run warns (grid or walls outside a calibration, a far wall) goes into the
+    # summary with the steady-state warnings, rather than to a worker's stderr
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if three_d:
+            from terramech.continuum.wheel3d import simulate_wheel_3d
 
-        return summarize_run(simulate_wheel(material, **options))
-    from terramech.continuum.wheel3d import simulate_wheel_3d
+            run = simulate_wheel_3d(material, **options)
+        else:
+            from terramech.continuum.wheel import simulate_wheel
 
-    out = summarize_run(simulate_wheel_3d(material, **options), rut=False)
+            run = simulate_wheel(material, **options)
+    out = summarize_run(run, rut=not three_d)
+    said = [str(w.message) for w in caught]
+    out["warnings"] = list(dict.fromkeys(said + out["warnings"]))  # once each, in order
+    if not three_d:
+        return out
     for key, (mean, sem) in out["steady"].items():  # the half wheel's forces -> whole wheel
         if key not in ("sinkage", "contact_length"):
             out["steady"][key] = [2.0 * mean, 2.0 * sem]
@@ -591,6 +592,10 @@ def block_table(
     Returns
     -------
     BlockTable
+        What each run warned (a grid outside the beta calibration, no steady state, a
+        vertical force off the load) is in its summary's ``warnings``, not re-issued here:
+        the runs may have happened in other processes (``terramech simulate --block-table``
+        prints them once each).
 
     Examples
     --------

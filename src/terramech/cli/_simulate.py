@@ -13,6 +13,7 @@ from __future__ import annotations
 import inspect
 import math
 import sys
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from enum import StrEnum
@@ -47,6 +48,7 @@ from terramech.cli._tables import (
     render_csv,
     render_table,
 )
+from terramech.continuum.fast import quiet_warp
 from terramech.errors import ParameterError
 from terramech.units import parse_quantity
 
@@ -219,17 +221,6 @@ def _simulate_3d() -> Callable[..., Any]:
             "(leave out --3d)"
         ) from None
     return simulate_wheel_3d
-
-
-def _quiet_warp() -> None:
-    """Keep Warp's start-up greeting off stdout (it would corrupt CSV and JSON output)."""
-    try:
-        import warp
-    except ImportError:
-        return
-    level = getattr(warp, "LOG_WARNING", None)
-    if level is not None:
-        warp.config.log_level = level
 
 
 # --------------------------------------------------------------------------- progress
@@ -429,6 +420,33 @@ def _block_tables(bt: Any, head: list[tuple[str, str]]) -> str:
         )
     out += ["\nall conditions (mean +- SEM)\n", detail]
     return "".join(out)
+
+
+def _block_warnings(bt: Any) -> None:
+    """What the conditions' runs warned (recorded in their summaries), on stderr, once each.
+
+    No steady state is reported from the rows by the caller; a vertical force off the load
+    is one line naming the conditions; a message every condition gave is re-issued once (it
+    then merges with the same check made before the runs); the rest with their condition.
+    """
+    labels = [r["label"] for r in bt.rows()]
+    said = [list(s.get("warnings", ())) for s in bt.summaries]
+    off = [lab for lab, msgs in zip(labels, said, strict=True)
+           if any("not in vertical equilibrium" in m for m in msgs)]  # fmt: skip
+    if off:
+        typer.echo(
+            f"{PROG}: warning: the vertical contact force misses the load by more than 1 % at "
+            f"{', '.join(off)} (the wheel still sinks or bounces; the JSON output's "
+            "'warnings' give the figures: roll further or slower, or settle the wheel with "
+            "--option load_damping=... --option hold_time=...)",
+            err=True,
+        )
+    common = set(said[0]).intersection(*said[1:]) if said else set()
+    for lab, msgs in zip(labels, said, strict=True):
+        for m in msgs:
+            if "no steady state" in m or "not in vertical equilibrium" in m:
+                continue
+            warnings.warn(m if m in common else f"{lab}: {m}", UserWarning, stacklevel=1)
 
 
 def _block_csv(bt: Any) -> str:
@@ -657,7 +675,7 @@ def simulate_command(
         raise ParameterError(f"--threads must be >= 1, got {threads}")
     interactive = sys.stderr.isatty() if show_progress is None else show_progress
     if solver is not Solver.reference:
-        _quiet_warp()
+        quiet_warp()
     if block:
         _run_block(
             material, rec, policy, slip_convention, geometry, three_d=three_d,
@@ -914,6 +932,7 @@ def _run_block(
             "of drifting histories; roll further: --roll-distance)",
             err=True,
         )
+    _block_warnings(bt)
     if fmt is OutputFormat.json:
         text = _as_json(bt.to_dict())
     elif fmt is OutputFormat.csv:

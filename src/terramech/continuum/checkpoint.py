@@ -691,9 +691,15 @@ def auto_stepper(sim: Any, *, threads: int | None = None, device: str = "cpu") -
         Warp when ``warp-lang`` imports and :class:`WarpMPM` accepts the soil model and the
         bodies (it raises :class:`~terramech.errors.ParameterError` for what it does not
         implement, e.g. a second body), else the numpy reference itself.
-    """
-    from terramech.continuum.fast import WarpMPM, warp_available
 
+    Raises
+    ------
+    ParameterError
+        ``device`` is not one this machine has (:func:`~terramech.continuum.fast.check_device`).
+    """
+    from terramech.continuum.fast import WarpMPM, check_device, warp_available
+
+    check_device(device)  # a device this machine lacks is an error, not the reference
     if not warp_available():
         return sim
     try:

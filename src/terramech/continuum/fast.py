@@ -78,6 +78,7 @@ from two, against Taichi's 8.2-9.3 with private grids; ``docs/continuum.md`` has
 import importlib
 import math
 import os
+import sys
 import threading
 from concurrent.futures import ThreadPoolExecutor, wait
 from functools import cache
@@ -124,6 +125,87 @@ def warp_available() -> bool:
     except ImportError:
         return False
     return True
+
+
+def quiet_warp() -> None:
+    """Keep Warp's start-up off the terminal (its greeting would corrupt CSV and JSON output).
+
+    The greeting goes with the log level; the native library's notice that a machine has no
+    CUDA driver is an unconditional ``fprintf`` to file descriptor 2, so the initialisation
+    runs with that descriptor on the null device (an error there still raises).
+    """
+    try:
+        warp = importlib.import_module("warp")
+    except ImportError:
+        return
+    level = getattr(warp, "LOG_WARNING", None)
+    if level is not None:
+        warp.config.log_level = level
+    sys.stderr.flush()  # (a second wp.init() in a process is a no-op)
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 2)
+            warp.init()
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+def check_device(device: Any) -> str:
+    """The Warp device ``device`` names, checked against this machine (``"cpu"`` always is).
+
+    ``solver="auto"`` calls it before trying Warp, so that a device this machine lacks is an
+    error rather than a quiet fall-back to the numpy reference on the CPU.
+
+    Raises
+    ------
+    ParameterError
+        ``device`` is not ``"cpu"``, ``"cuda"`` or ``"cuda:N"``, names a CUDA device this
+        machine does not have, or needs Warp where it does not import.
+
+    Examples
+    --------
+    >>> check_device("cpu")
+    'cpu'
+    """
+    if str(device) == "cpu":
+        return "cpu"
+    if not warp_available():
+        raise ParameterError(
+            f"device {device!r} needs NVIDIA Warp (warp-lang), which does not import here; "
+            "give device='cpu'"
+        )
+    wp = importlib.import_module("warp")
+    wp.init()
+    return _warp_device(wp, device)
+
+
+def _warp_device(wp: Any, device: Any) -> str:
+    """The Warp device ``device`` names, checked against this machine.
+
+    A clear error for a device that does not exist here, instead of Warp's native CUDA errors
+    at the first launch.
+
+    Raises
+    ------
+    ParameterError
+        ``device`` is not ``"cpu"``, ``"cuda"`` or ``"cuda:N"``, or names a CUDA device this
+        machine does not have.
+    """
+    d = str(device)
+    if d == "cpu":
+        return d
+    if d == "cuda" or (d.startswith("cuda:") and d[5:].isdigit()):
+        n = int(wp.get_cuda_device_count())
+        if (int(d[5:]) if ":" in d else 0) < n:
+            return d
+        found = f"{n} CUDA device(s)" if n else "no CUDA GPU or driver"
+        raise ParameterError(
+            f"device must be one this machine has: {d!r} was asked for and Warp finds "
+            f"{found} here; give device='cpu'"
+        )
+    raise ParameterError(f"device must be 'cpu', 'cuda' or 'cuda:N', got {device!r}")
 
 
 def _typed(wp: Any, func: Any, types: dict[str, Any]) -> Any:
@@ -1057,7 +1139,7 @@ class WarpMPM(_HostStepper):
         self.damping = float(ref.damping)
         wp, self._k = _kernels()
         self._wp = wp
-        self.device = str(device)
+        self.device = _warp_device(wp, device)
         on_cpu = self.device.startswith("cpu")
         t = (_default_threads() if threads is None else int(threads)) if on_cpu else 1
         if t < 1:

@@ -660,7 +660,7 @@ class WarpMPM3D(_HostStepper):
         self.damping = float(ref.damping)
         wp, self._k = _kernels()
         self._wp = wp
-        self.device = str(device)
+        self.device = fast._warp_device(wp, device)
         on_cpu = self.device.startswith("cpu")
         t = (_default_threads() if threads is None else int(threads)) if on_cpu else 1
         if t < 1:

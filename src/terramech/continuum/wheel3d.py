@@ -557,8 +557,10 @@ def simulate_wheel_3d(
         raise ParameterError(f"solver must be 'reference', 'warp' or 'auto', got {solver!r}")
     stepper = sim
     if solver != "reference":
+        from terramech.continuum.fast import check_device
         from terramech.continuum.fast3d import WarpMPM3D, warp_available
 
+        check_device(device)  # a device this machine lacks is an error, not the reference
         if solver == "warp":
             stepper = WarpMPM3D(sim, threads=threads, device=device)
         elif warp_available():

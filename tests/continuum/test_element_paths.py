@@ -166,12 +166,30 @@ DP_SOILS = {
 }
 
 
-@pytest.mark.parametrize("name", DP_SOILS)
-def test_drucker_prager_triaxial_peaks_on_the_cone_and_stays(name):
+def _consolidated_cone(name):
+    """The cone ``name`` of :data:`DP_SOILS`, its confining pressures [Pa] and its points,
+    consolidated isotropically to them."""
     model, pressures = DP_SOILS[name]
     sigma_c = np.array(pressures)
     points = MaterialPoints(model, sigma_c.size)
     _consolidate(points, sigma_c, 5)
+    return model, sigma_c, points
+
+
+def _elastic_then_shear(surface):
+    """Each point (column) is elastic for more than three increments, then on the cone to the
+    end; returns the first shear increment of each."""
+    first = np.argmax(surface == SHEAR, axis=0)
+    assert np.all(surface[-1] == SHEAR) and np.all(first > 3)
+    for j, f in enumerate(first):
+        assert np.all(surface[:f, j] == ELASTIC)
+        assert np.all(surface[f:, j] == SHEAR)
+    return first
+
+
+@pytest.mark.parametrize("name", DP_SOILS)
+def test_drucker_prager_triaxial_peaks_on_the_cone_and_stays(name):
+    model, sigma_c, points = _consolidated_cone(name)
     for _ in range(120):
         points.triaxial(-0.002, sigma_c)
     p, q, surface = points.column("p"), points.column("q"), points.column("surface")
@@ -185,11 +203,8 @@ def test_drucker_prager_triaxial_peaks_on_the_cone_and_stays(name):
     d = model.cohesion
     q_f = (sigma_c * tb + d) / (1.0 - tb / 3.0)  # the path meets the cone
     # elastic up to the cone, then on it (shear) for the rest of the leg at every confinement
-    first = np.argmax(surface == SHEAR, axis=0)
-    assert np.all(surface[-1] == SHEAR) and np.all(first > 3)
+    first = _elastic_then_shear(surface)
     for j in range(sigma_c.size):
-        assert np.all(surface[: first[j], j] == ELASTIC)
-        assert np.all(surface[first[j] :, j] == SHEAR)
         assert np.all(q[: first[j], j] < q_f[j])
         # the peak is the cone's prediction, and perfect plasticity keeps it
         np.testing.assert_allclose(q[first[j] :, j], np.full(q.shape[0] - first[j], q_f[j]),
@@ -292,10 +307,7 @@ def test_drucker_prager_triaxial_extension_meets_the_same_cone(name):
     # ABAQUS's K = 1 (the only flow-stress ratio implemented): the cone has one strength in
     # compression and extension, so the extension path p = sigma_c - q/3 meets q = p tan(beta)
     # + d at q_f = (sigma_c tan(beta) + d) / (1 + tan(beta) / 3), below the compression peak
-    model, pressures = DP_SOILS[name]
-    sigma_c = np.array(pressures)
-    points = MaterialPoints(model, sigma_c.size)
-    _consolidate(points, sigma_c, 5)
+    model, sigma_c, points = _consolidated_cone(name)
     for _ in range(120):
         points.triaxial(+0.002, sigma_c)  # the axial strain extends
     p, q, surface = points.column("p"), points.column("q"), points.column("surface")
@@ -307,11 +319,8 @@ def test_drucker_prager_triaxial_extension_meets_the_same_cone(name):
     tb = np.tan(np.radians(model.friction_angle))
     d = model.cohesion
     q_ext = (sigma_c * tb + d) / (1.0 + tb / 3.0)
-    first = np.argmax(surface == SHEAR, axis=0)
-    assert np.all(surface[-1] == SHEAR) and np.all(first > 3)
+    first = _elastic_then_shear(surface)
     for j in range(sigma_c.size):
-        assert np.all(surface[: first[j], j] == ELASTIC)
-        assert np.all(surface[first[j] :, j] == SHEAR)
         np.testing.assert_allclose(q[first[j] :, j], q_ext[j], rtol=1e-9)
     assert np.all(q_ext < (sigma_c * tb + d) / (1.0 - tb / 3.0))  # below compression's peak
     # the same flow rule as in compression
@@ -330,10 +339,7 @@ def test_drucker_prager_undrained_shear(name):
     # back by elastic compression, so p grows by (K / J) tan(psi) d eps_q^p and q climbs the
     # cone with it (the undrained strength of a dilatant soil grows without bound); with
     # psi = 0 (the seed's soils) p stays at p0 and q stops at p0 tan(beta) + d
-    model, pressures = DP_SOILS[name]
-    sigma_c = np.array(pressures)
-    points = MaterialPoints(model, sigma_c.size)
-    _consolidate(points, sigma_c, 5)
+    model, sigma_c, points = _consolidated_cone(name)
     J0 = np.exp(points.total.sum(axis=1))
     for _ in range(150):
         points.undrained(-0.002)
@@ -342,11 +348,8 @@ def test_drucker_prager_undrained_shear(name):
     tb = np.tan(np.radians(model.friction_angle))
     tp = np.tan(np.radians(model.dilation_angle))
     d = model.cohesion
-    first = np.argmax(surface == SHEAR, axis=0)
-    assert np.all(surface[-1] == SHEAR) and np.all(first > 3)
+    first = _elastic_then_shear(surface)
     for j in range(sigma_c.size):
-        assert np.all(surface[: first[j], j] == ELASTIC)
-        assert np.all(surface[first[j] :, j] == SHEAR)
         np.testing.assert_allclose(p[: first[j], j], sigma_c[j], rtol=1e-9)  # elastic: p0
         np.testing.assert_allclose(q[first[j] :, j], p[first[j] :, j] * tb + d, rtol=1e-9)
     on = (surface[1:] == SHEAR) & (surface[:-1] == SHEAR)

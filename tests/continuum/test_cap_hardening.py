@@ -17,7 +17,7 @@ import pytest
 
 from terramech import catalogue
 from terramech.continuum import beta_calibration, simulate_wheel, with_hardening_slope
-from terramech.errors import ParameterError, TerramechError
+from terramech.errors import ParameterError
 
 NORFOLK = "norfolk-sandy-loam"
 
@@ -103,10 +103,14 @@ CAP_CASE = {"load": 5800.0, "slip": 0.23, "speed": 0.6, "bed": (3.0, 0.5), "roll
 
 
 @functools.cache  # each (grid, change) runs once per session: several tests compare them
-def _cap_calibrated(dx, **change):
+def _cap_steady(dx, **change):
     run = simulate_wheel(NORFOLK, kind="cap", beta_policy="calibrated", dx=dx,
                          **{**CAP_CASE, **change})  # fmt: skip
-    st = _steady(run)
+    return _steady(run)
+
+
+def _cap_calibrated(dx, **change):
+    st = _cap_steady(dx, **change)
     return st["sinkage"][0], st["net_traction"][0] / 2.0
 
 
@@ -203,32 +207,59 @@ def test_cap_calibrated_2d_sinkage_at_a_light_load(dx):
     assert _cap_calibrated(dx, load=2900.0)[0] == pytest.approx(REFERENCE_3D_CAP_LIGHT[0], rel=0.05)
 
 
-# At 11.6 kN on dx 10 mm the undamped load ramp makes the wheel bounce: the vertical contact
-# force overshoots to 16.6 kN at t = 1.15 s, the wheel rises at 0.43 m/s at 1.2 s, and at
-# 1.24 s particles leave the grid (with 0.2 or 0.4 m of headroom alike). With the loading
-# damped and held (load_damping 10 s^-1, hold_time 0.5 s, as the clay loam needs) the same
-# run completes: sinkage 161.9 mm, whole-wheel NT 2780 N, vertical force 11540 N (-0.5 %).
-BOUNCE = ("found 2026-12-20: the 2D cap at 11.6 kN on dx 10 mm (0.6 m/s, the calibration case "
-          "otherwise, undamped loading) bounces (vertical force 16.6 kN at t = 1.15 s) and loses "
-          "particles from the grid at t = 1.24 s; dx 40 and 20 mm run, and the run completes with "
-          "the loading damped and held")  # fmt: skip
+# At Table 2's heaviest load, 11.6 kN, the record's other_loads quotes a 3D cap run at dx 20 mm
+# (179.4 mm, half-wheel NT 1140.8 N). The 2D cap sinks less and carries more the finer its
+# grid: measured sinkage 172.9, 165.9, 162.0 mm (-3.6, -7.5, -9.7 %) and NT 1292.7, 1346.2,
+# 1373.8 N (+13.3, +18.0, +20.4 %) on dx 40, 20, 10 mm. So the calibration's claims (5 % on
+# sinkage, 15 % on NT) hold on dx 40 mm only, where the grid's own error offsets the 2D one.
+REFERENCE_3D_CAP_HEAVY = (0.1794, 1140.8, "179.4 +- 0.4 mm, half-wheel NT 1140.8 +- 25.3 N")
+HEAVY_MISS = ("11.6 kN: the 2D cap sinks 165.9 / 162.0 mm (-7.5 / -9.7 %, claimed 5 %) and "
+              "carries half-wheel NT 1346 / 1374 N (+18.0 / +20.4 %, claimed 15 %) on dx 20 / "
+              "10 mm against the 3D cap's 179.4 mm and 1140.8 N: the one-load calibration does "
+              "not carry to twice the load on the finer grids")  # fmt: skip
+HEAVY_GRIDS = [
+    0.04,  # about 6 s
+    pytest.param(0.02, marks=[pytest.mark.slow, pytest.mark.xfail(strict=True, reason=HEAVY_MISS)]),
+    pytest.param(0.01, marks=[pytest.mark.slow, pytest.mark.xfail(strict=True, reason=HEAVY_MISS)]),
+]
 
 
+@pytest.mark.filterwarnings("ignore::terramech.continuum.wheel.FarWallWarning")
+@pytest.mark.filterwarnings("ignore::terramech.errors.OutOfRangeWarning")
+@pytest.mark.parametrize("dx", HEAVY_GRIDS)
+def test_cap_calibrated_2d_at_the_heaviest_load(dx):
+    sinkage_3d, nt_3d, quoted = REFERENCE_3D_CAP_HEAVY
+    assert quoted in beta_calibration(NORFOLK, kind="cap").other_loads
+    sinkage, nt = _cap_calibrated(dx, load=11600.0)
+    assert nt > _cap_calibrated(dx)[1]  # the seed's trend: more load, more net traction
+    assert sinkage == pytest.approx(sinkage_3d, rel=0.05)
+    assert nt == pytest.approx(nt_3d, rel=0.15)
+
+
+# At 11.6 kN on dx 10 mm, before the volume-ratio limit (constitutive, "Separation"), the
+# undamped run lost particles from the grid at t = 1.24 s: behind the wheel's initial rut the
+# free surface dilated without bound (J 22 at 1.20 s, 1e33 at 1.238 s) and its elastic domain
+# in Kirchhoff stress grew with J until the particles flew off. With the limit it runs, and
+# agrees with the run whose loading is damped and held (load_damping 10 s^-1, hold_time
+# 0.5 s), which had run before it: 161.9 mm and half-wheel NT 1390 N.
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::terramech.continuum.wheel.FarWallWarning")
 @pytest.mark.filterwarnings("ignore::terramech.errors.OutOfRangeWarning")
-@pytest.mark.xfail(strict=True, raises=TerramechError, reason=BOUNCE)
-def test_cap_at_the_heaviest_load_on_the_finest_grid():
-    # about 90 s to the failure on one thread
-    _cap_calibrated(0.01, load=11600.0, threads=1)
+def test_cap_at_the_heaviest_load_on_the_finest_grid_runs_undamped():
+    # about 2.5 minutes on two threads; measured 162.0 +- 1.8 mm, 1373.8 +- 77 N, vertical
+    # force 11601 N
+    st = _cap_steady(0.01, load=11600.0)
+    assert st["vertical_force"][0] == pytest.approx(11600.0, rel=0.01)
+    damped = _cap_calibrated(0.01, load=11600.0, load_damping=10.0, hold_time=0.5)
+    assert st["sinkage"][0] == pytest.approx(damped[0], rel=0.03)
+    assert st["net_traction"][0] / 2.0 == pytest.approx(damped[1], rel=0.10)
 
 
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::terramech.continuum.wheel.FarWallWarning")
 @pytest.mark.filterwarnings("ignore::terramech.errors.OutOfRangeWarning")
 def test_cap_at_the_heaviest_load_runs_with_the_loading_damped():
-    # about 5 minutes on one thread; measured 161.9 mm, half-wheel NT 1390 N
-    sinkage, nt = _cap_calibrated(0.01, load=11600.0, threads=1, load_damping=10.0,
-                                  hold_time=0.5)  # fmt: skip
+    # about 2.5 minutes on two threads; measured 161.9 mm, half-wheel NT 1390 N
+    sinkage, nt = _cap_calibrated(0.01, load=11600.0, load_damping=10.0, hold_time=0.5)
     assert 0.14 < sinkage < 0.18  # dx 40 / 20 mm undamped: 172.9 / 165.9 mm
     assert 1200.0 < nt < 1600.0  # dx 40 / 20 mm undamped: 1293 / 1346 N

@@ -81,6 +81,20 @@ correction: the transition return is kept on the upper half of the transition ci
 (``Ft = 0`` holds on the lower half too, which is not part of the yield surface; the former
 search accepted such states for 4-15 % of its transition returns over random trial states).
 
+Separation (every solver)
+-------------------------
+A material point's total volume ratio ``J = det F`` is held at or below
+:data:`MAX_VOLUME_RATIO` (2), and the opening cut off, ``ln(J* / J)``, is taken off its
+plastic dilation (``eps_v^p`` rises by it), :func:`limit_volume_ratio`. A point that dilates
+that far has come apart from its neighbours: the opening is void between particles, which
+the particle positions carry, not soil. Without the limit such a point dilates without bound
+(the shear flow below the table's first point, above), and with ``J`` its elastic domain in
+Kirchhoff stress, the stress that loads the grid, grows as ``J`` times the Cauchy one; the
+free surface behind the wheel's initial rut then feeds on itself until particles leave the
+grid (found on the cap at 11.6 kN on dx 10 mm, 2026-12-20: ``J`` 22 at 1.20 s, 10^33 at
+1.238 s). In the wheel runs a few particles of the rut's free surface reach the limit; the
+wheel's sinkage and forces are unchanged to the recorded digits (docs/continuum.md).
+
 Departures from ABAQUS: ``K = 1`` only; no rate dependence; the cap's shear surface has no
 separate dilation angle (ABAQUS's cap model has none either); the tension cut-off of the
 linear model is this module's, stated above.
@@ -102,6 +116,7 @@ __all__ = [
     "ReturnResult",
     "hencky_stress",
     "invariants",
+    "limit_volume_ratio",
     "return_mapping",
     "update_stress",
 ]
@@ -110,6 +125,34 @@ Array = NDArray[np.float64]
 
 #: Surface codes in :class:`ReturnResult`.
 ELASTIC, SHEAR, APEX, TRANSITION, CAP, TENSION = 0, 1, 2, 3, 4, 5
+
+#: The largest total volume ratio ``J = det F`` a material point keeps [-]
+#: (:func:`limit_volume_ratio`; "Separation" in the module's notes).
+MAX_VOLUME_RATIO = 2.0
+
+
+def limit_volume_ratio(J_trial: ArrayLike) -> tuple[Array, Array]:
+    """Hold the volume ratio at :data:`MAX_VOLUME_RATIO`; give the opening cut off.
+
+    Parameters
+    ----------
+    J_trial : array_like (n,)
+        The volume ratio ``det F`` after the step's deformation [-].
+
+    Returns
+    -------
+    J : ndarray (n,)
+        ``min(J_trial, MAX_VOLUME_RATIO)`` [-].
+    opening : ndarray (n,)
+        ``ln(J_trial / J)`` [-], 0 where nothing was cut off: the solvers add it to the
+        returned plastic volumetric strain (compaction positive), so that the dilation the
+        point no longer carries is not kept in its hardening variable either.
+    """
+    Jt = np.asarray(J_trial, float)
+    J = np.minimum(Jt, MAX_VOLUME_RATIO)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        opening = np.where(Jt > J, np.log(Jt / J), 0.0)
+    return J, opening
 
 
 def _lame(E: float, nu: float) -> tuple[float, float]:

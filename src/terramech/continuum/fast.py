@@ -94,6 +94,7 @@ from terramech.continuum.constitutive import (
     CAP,
     CAP_NEWTON_ITERATIONS,
     ELASTIC,
+    MAX_VOLUME_RATIO,
     SHEAR,
     TENSION,
     TRANSITION,
@@ -840,7 +841,8 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         C[p] = Cn
         x[p] = x[p] + dt * vn
         L = wp.identity(n=2, dtype=f8) + dt * Cn
-        Jn = J[p] * wp.determinant(L)
+        Jt = J[p] * wp.determinant(L)
+        Jn = wp.min(Jt, f8(MAX_VOLUME_RATIO))  # separation: constitutive.limit_volume_ratio
         J[p] = Jn
         F = L * Fe[p]
         # principal stretches and directions of b = F F^T (closed form)
@@ -898,6 +900,8 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
             s2 = -pn + f8(2.0) * Gj * d2 * scale
             s3 = -pn + f8(2.0) * Gj * d3 * scale
             eps_vp[p] = eps_vp[p] + (ptr - pn) / Kj
+        if Jt > Jn:  # the opening cut off is no dilation of the point's own
+            eps_vp[p] = eps_vp[p] + wp.log(Jt / Jn)
         eps_qp[p] = eps_qp[p] + (qtr - qn) / (f8(3.0) * Gj)
         szz[p] = s3
         u1 = vec2(c, s)

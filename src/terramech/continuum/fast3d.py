@@ -71,6 +71,7 @@ from numpy.typing import NDArray
 from terramech.continuum import fast
 from terramech.continuum.constitutive import (
     ELASTIC,
+    MAX_VOLUME_RATIO,
     DruckerPrager,
     DruckerPragerCap,
 )
@@ -451,7 +452,8 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         C[p] = Cn
         x[p] = x[p] + dt * vn
         L = wp.identity(n=3, dtype=f8) + dt * Cn
-        Jn = J[p] * wp.determinant(L)
+        Jt = J[p] * wp.determinant(L)
+        Jn = wp.min(Jt, f8(MAX_VOLUME_RATIO))  # separation: constitutive.limit_volume_ratio
         J[p] = Jn
         F = L * Fe[p]
         lam, Q = sym_eig(F * wp.transpose(F), Qb[p])
@@ -492,6 +494,8 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
             s2 = -pn + f8(2.0) * Gj * d2 * scale
             s3 = -pn + f8(2.0) * Gj * d3 * scale
             eps_vp[p] = eps_vp[p] + (ptr - pn) / Kj
+        if Jt > Jn:  # the opening cut off is no dilation of the point's own
+            eps_vp[p] = eps_vp[p] + wp.log(Jt / Jn)
         eps_qp[p] = eps_qp[p] + (qtr - qn) / (f8(3.0) * Gj)
         q1 = vec3(Q[0, 0], Q[1, 0], Q[2, 0])
         q2 = vec3(Q[0, 1], Q[1, 1], Q[2, 1])

@@ -56,6 +56,7 @@ from terramech.continuum.constitutive import (
     DruckerPrager,
     DruckerPragerCap,
     ReturnResult,
+    limit_volume_ratio,
     return_mapping,
 )
 from terramech.continuum.mpm_reference import _Particles
@@ -385,9 +386,9 @@ class ReferenceMPM3D(_Particles):
             - L[:, 0, 1] * (L[:, 1, 0] * L[:, 2, 2] - L[:, 1, 2] * L[:, 2, 0])
             + L[:, 0, 2] * (L[:, 1, 0] * L[:, 2, 1] - L[:, 1, 1] * L[:, 2, 0])
         )
-        self.J = self.J * det
+        self.J, opening = limit_volume_ratio(self.J * det)  # separation: constitutive
         self.Fe, self.sigma, res = elastic_update(self.model, L @ self.Fe, self.J, self.eps_vp)
-        self.eps_vp = res.eps_vp
+        self.eps_vp = res.eps_vp + opening
         self.eps_qp = self.eps_qp + res.eps_qp_increment
         self.time += dt
 

@@ -31,7 +31,12 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from terramech.continuum.constitutive import DruckerPrager, DruckerPragerCap, update_stress
+from terramech.continuum.constitutive import (
+    DruckerPrager,
+    DruckerPragerCap,
+    limit_volume_ratio,
+    update_stress,
+)
 from terramech.errors import ParameterError
 
 __all__ = ["ReferenceMPM"]
@@ -279,7 +284,7 @@ class ReferenceMPM(_Particles):
         # deformation and stress
         L = np.eye(2) + dt * self.C
         detL = L[:, 0, 0] * L[:, 1, 1] - L[:, 0, 1] * L[:, 1, 0]
-        self.J = self.J * detL
+        self.J, opening = limit_volume_ratio(self.J * detL)  # separation: constitutive
         Fe_tr = L @ self.Fe
         self.Fe, self.sigma, zz, res = update_stress(
             self.model, Fe_tr, self.J, self.eps_vp, self.fe_zz
@@ -287,7 +292,7 @@ class ReferenceMPM(_Particles):
         assert zz is not None
         self.fe_zz = zz
         self.sigma_zz = res.stress[:, 2]
-        self.eps_vp = res.eps_vp
+        self.eps_vp = res.eps_vp + opening
         self.eps_qp = self.eps_qp + res.eps_qp_increment
         self.time += dt
 

@@ -304,3 +304,61 @@ def test_clay_loam_3d_run_reproduces_at_dx_40_mm():
     sinkage, nt = _steady_half(simulate_wheel_3d(CLAY, dx=0.04, **CLAY_CASE))
     assert sinkage == pytest.approx(CLAY_3D[0.04][0], rel=0.02)
     assert nt == pytest.approx(CLAY_3D[0.04][1], rel=0.05)
+
+
+# The clay loam with the cap (the same case, kind="cap"): no 2D beta matches the 3D cap's
+# sinkage either; the uncalibrated record (kind "cap") quotes the runs checked here.
+CLAY_CAP_CASE = {**CLAY_CASE, "kind": "cap"}
+CLAY_CAP_3D = {0.02: (0.1168, 721.2), 0.04: (0.1382, 656.6)}  # half wheel: sinkage [m], NT [N]
+
+
+def _clay_cap_reason():
+    with pytest.raises(ParameterError) as err:
+        material_model(CLAY, kind="cap", beta_policy="calibrated")
+    return str(err.value)
+
+
+def test_uncalibrated_clay_loam_cap_is_a_clear_error():
+    msg = _clay_cap_reason()
+    assert "no 2D beta matches the 3D cap's sinkage" in msg and "kind='cap'" in msg
+    assert "plane-strain" in msg and "raw" in msg
+    assert "norfolk-sandy-loam (cap)" in msg
+
+
+@pytest.mark.filterwarnings("ignore::terramech.continuum.wheel.FarWallWarning")
+@pytest.mark.parametrize(
+    "dx",
+    [
+        0.04,  # measured 138.5 mm (+18.6 %), 720.3 N (-0.1 %), about 6 s
+        pytest.param(0.01, marks=pytest.mark.slow),  # 128.5 mm (+10.0 %), 729.7 N (+1.2 %)
+    ],
+)
+def test_clay_loam_cap_raw_beta_gives_the_3d_net_traction_but_sinks_deeper(dx):
+    # against the 3D cap at dx 20 mm (116.8 mm, 721.2 N). Claimed: NT within the calibration's
+    # 15 %, and the sinkage more than 5 % deeper on every 2D grid (the miss that leaves the
+    # cap uncalibrated for this soil)
+    pytest.importorskip("warp")
+    from terramech.continuum import simulate_wheel
+
+    reason = _clay_cap_reason()
+    assert "116.8 +- 0.2 mm, half-wheel NT 721.2 +- 4.5 N" in reason
+    assert "138.2 mm and 656.6 N at dx 40 mm" in reason
+    assert "138.5, 131.9, 128.5 mm" in reason and "720.3, 725.9, 729.7 N" in reason
+    sinkage, nt = _steady_half(simulate_wheel(CLAY, dx=dx, beta_policy="raw", **CLAY_CAP_CASE))
+    nt /= 2.0  # half wheel
+    assert nt == pytest.approx(CLAY_CAP_3D[0.02][1], rel=0.15)
+    assert sinkage > 1.05 * CLAY_CAP_3D[0.02][0]
+
+
+@pytest.mark.slow
+@pytest.mark.filterwarnings("ignore::terramech.continuum.wheel.FarWallWarning")
+def test_clay_loam_cap_3d_run_reproduces_at_dx_40_mm():
+    # the record's 3D cap run at dx 40 mm (about 80 s on two threads): claimed 2 % on
+    # sinkage and 5 % on NT, as for the other 3D references
+    pytest.importorskip("warp")
+    from terramech.continuum import simulate_wheel_3d
+
+    assert "138.2 mm and 656.6 N at dx 40 mm" in _clay_cap_reason()
+    sinkage, nt = _steady_half(simulate_wheel_3d(CLAY, dx=0.04, **CLAY_CAP_CASE))
+    assert sinkage == pytest.approx(CLAY_CAP_3D[0.04][0], rel=0.02)
+    assert nt == pytest.approx(CLAY_CAP_3D[0.04][1], rel=0.05)

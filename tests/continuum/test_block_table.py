@@ -265,3 +265,32 @@ def test_table2_on_the_defaults_seed_point(defaults_study):
     # for 2D in test_seed_case.py (TOLERANCE)
     seed = defaults_study.seed_comparison()
     assert seed["simulated"] == pytest.approx(seed["seed"], rel=0.30)
+
+
+# ------------------------------------------- the same study with the regularised rim friction
+# The defaults above with friction_law="regularised" (mu (1 - exp(-|j| / K_j)), the default
+# K_j 25 mm, not calibrated: docs/continuum.md, "Regularised rim friction"). About a minute on
+# two threads. Measured (2026-12-20; whole wheel, mean +- SEM, N; sinkage mm):
+#            11.1 %              23 %
+#   2.9 kN   541 +- 5 (47)       735 +- 5 (48)
+#   5.8 kN  1224 +- 33 (78)     1536 +- 29 (80)     (seed: 1700; ratio 0.90)
+#   8.7 kN  1804 +- 79 (103)    2223 +- 74 (105)
+#  11.6 kN  2256 +- 139 (123)   2725 +- 125 (127)
+# The slip effect is +36, +25, +23, +21 % (2.5-29 combined SEM), against 2-9 % with Coulomb.
+@pytest.fixture(scope="module")
+def regularised_study():
+    return block_table("norfolk-sandy-loam", beta_policy="calibrated", **DEFAULTS_STUDY,
+                       friction_law="regularised")  # fmt: skip
+
+
+@pytest.mark.slow
+def test_table2_with_regularised_friction_gives_the_seed_trends(regularised_study):
+    assert regularised_study.trends()["grows_with_load"] == [True, True]
+    nt, sem = regularised_study.values("net_traction")
+    gain = nt[:, 1] - nt[:, 0]  # 23 % minus 11.1 %, per load
+    assert np.all(gain > 2.0 * np.hypot(sem[:, 0], sem[:, 1]))
+    assert np.all(gain / nt[:, 0] > 0.10)  # a slip effect Coulomb friction does not give
+    fy, _ = regularised_study.values("vertical_force")
+    np.testing.assert_allclose(fy, regularised_study.loads[:, None] * np.ones((1, 2)), rtol=0.03)
+    seed = regularised_study.seed_comparison()
+    assert seed["simulated"] == pytest.approx(seed["seed"], rel=0.30)

@@ -292,20 +292,6 @@ def test_clay_loam_raw_beta_gives_the_3d_net_traction_but_sinks_deeper():
     assert s_ps > sinkage and nt_ps / 2.0 < nt
 
 
-@pytest.mark.slow
-@pytest.mark.filterwarnings("ignore::terramech.continuum.wheel.FarWallWarning")
-def test_clay_loam_3d_run_reproduces_at_dx_40_mm():
-    # the record's 3D run at dx 40 mm (86,250 particles, about a minute on two threads):
-    # claimed 2 % on sinkage and 5 % on NT, as for the sandy loam's reference
-    pytest.importorskip("warp")
-    from terramech.continuum import simulate_wheel_3d
-
-    assert "85.6 mm and 926.5 N at dx 40 mm" in _clay_reason()
-    sinkage, nt = _steady_half(simulate_wheel_3d(CLAY, dx=0.04, **CLAY_CASE))
-    assert sinkage == pytest.approx(CLAY_3D[0.04][0], rel=0.02)
-    assert nt == pytest.approx(CLAY_3D[0.04][1], rel=0.05)
-
-
 # The clay loam with the cap (the same case, kind="cap"): no 2D beta matches the 3D cap's
 # sinkage either; the uncalibrated record (kind "cap") quotes the runs checked here.
 CLAY_CAP_CASE = {**CLAY_CASE, "kind": "cap"}
@@ -352,13 +338,18 @@ def test_clay_loam_cap_raw_beta_gives_the_3d_net_traction_but_sinks_deeper(dx):
 
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::terramech.continuum.wheel.FarWallWarning")
-def test_clay_loam_cap_3d_run_reproduces_at_dx_40_mm():
-    # the record's 3D cap run at dx 40 mm (about 80 s on two threads): claimed 2 % on
-    # sinkage and 5 % on NT, as for the other 3D references
+@pytest.mark.parametrize("kind", ["drucker-prager", "cap"])
+def test_clay_loam_3d_run_reproduces_at_dx_40_mm(kind):
+    # the records' 3D runs at dx 40 mm (86,250 particles, 1-1.5 minutes on two threads):
+    # claimed 2 % on sinkage and 5 % on NT, as for the sandy loam's references
     pytest.importorskip("warp")
     from terramech.continuum import simulate_wheel_3d
 
-    assert "138.2 mm and 656.6 N at dx 40 mm" in _clay_cap_reason()
-    sinkage, nt = _steady_half(simulate_wheel_3d(CLAY, dx=0.04, **CLAY_CAP_CASE))
-    assert sinkage == pytest.approx(CLAY_CAP_3D[0.04][0], rel=0.02)
-    assert nt == pytest.approx(CLAY_CAP_3D[0.04][1], rel=0.05)
+    if kind == "cap":
+        reason, case, (sinkage_3d, nt_3d) = _clay_cap_reason(), CLAY_CAP_CASE, CLAY_CAP_3D[0.04]
+    else:
+        reason, case, (sinkage_3d, nt_3d) = _clay_reason(), CLAY_CASE, CLAY_3D[0.04]
+    assert f"{1e3 * sinkage_3d:.1f} mm and {nt_3d:.1f} N at dx 40 mm" in reason
+    sinkage, nt = _steady_half(simulate_wheel_3d(CLAY, dx=0.04, **case))
+    assert sinkage == pytest.approx(sinkage_3d, rel=0.02)
+    assert nt == pytest.approx(nt_3d, rel=0.05)

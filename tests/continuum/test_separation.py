@@ -66,23 +66,16 @@ def _check_separated(sim, dim, x_start):
     assert grown.prod() > 1.2 * MAX_VOLUME_RATIO
 
 
+@pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("kind", sorted(SOILS))
-def test_a_block_flying_apart_keeps_j_at_the_limit_2d(kind):
-    sim = _expanding(ReferenceMPM, SOILS[kind], 2)
+def test_a_block_flying_apart_keeps_j_at_the_limit(kind, dim):
+    sim = _expanding(ReferenceMPM if dim == 2 else ReferenceMPM3D, SOILS[kind], dim)
     x_start = sim.x.copy()
     for _ in range(STEPS):
         sim.step()
-    _check_separated(sim, 2, x_start)
-    assert sim.total_mass() == pytest.approx(sim.mass.sum(), rel=1e-12)
-
-
-@pytest.mark.parametrize("kind", sorted(SOILS))
-def test_a_block_flying_apart_keeps_j_at_the_limit_3d(kind):
-    sim = _expanding(ReferenceMPM3D, SOILS[kind], 3)
-    x_start = sim.x.copy()
-    for _ in range(STEPS):
-        sim.step()
-    _check_separated(sim, 3, x_start)
+    _check_separated(sim, dim, x_start)
+    if dim == 2:
+        assert sim.total_mass() == pytest.approx(sim.mass.sum(), rel=1e-12)
 
 
 @pytest.mark.parametrize("dim", [2, 3])

@@ -1,12 +1,14 @@
 """Separation: a material point's volume ratio is held at MAX_VOLUME_RATIO (every solver).
 
-A block under no gravity, given a uniform expansion ``v = a (x - c)`` (APIC carries an affine
-field exactly, so every particle sees ``det(I + a dt I)`` each step), goes to the apex at once
-(cohesionless soil in tension) and then flies apart stress-free. Without the limit its ``J``
-would reach ``(1 + a dt)^(d n)``; with it every particle ends at ``J = 2``, and the identity
-``ln J = ln J_e - eps_v^p`` still holds to round-off (so ``eps_v^p`` is about ``-ln 2``, the
-elastic part being small): the opening cut off is not kept as dilation. The block's particles
-still spread as far (the void between them).
+A block under no gravity is given a uniform expansion ``v = a (x - c)``; APIC carries an
+affine field exactly, so every particle sees ``det(I + a dt I)`` while the soil is
+stress-free. In tension the cohesionless cone goes to its apex (no stress) and the cap to its
+shear surface (a few tens of Pa, which slows the block's edge), and the block flies apart.
+Without the limit ``J`` would pass 2 within the run; with it every particle ends at ``J = 2``
+exactly, and the identity ``ln J = ln J_e - eps_v^p`` still holds to round-off (so
+``eps_v^p`` is about ``-ln 2``, the elastic part being small): the opening cut off is not
+kept as dilation. The block still spans more than its particles' volume (the void between
+them).
 """
 
 import numpy as np

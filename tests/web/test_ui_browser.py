@@ -24,7 +24,7 @@ from typing import Any
 
 import pytest
 
-# a real Chromium and a real server: ~30-45 s, in the slow step of .ci/run
+# a real Chromium and a real server: ~30-45 s a module, in the slow step of .ci/run
 pytestmark = pytest.mark.slow
 
 CHROMIUM = "/usr/bin/chromium"
@@ -47,6 +47,10 @@ SHEETS = {
     "/test": "Test",
     "/curve": "Curve",
     "/robot": "Robot",
+    "/compare": "Compare",
+    "/identify": "Identify",
+    "/calibrate": "Calibrate",
+    "/jobs": "Jobs",
 }
 LAPTOP = {"width": 1366, "height": 768}
 TABLET = {"width": 768, "height": 1024}

@@ -33,6 +33,7 @@ from terramech.web._build import (
 )
 from terramech.web._limits import Limits
 from terramech.web._models import model_of
+from terramech.web._simulate import SimulateJob, prepare_simulation
 
 
 # ----------------------------------------------------------------------------- JSON
@@ -210,6 +211,13 @@ class RobotBudgetRequest(_Body):
 
     robot_id: str | None = Field(None, description="a saved robot's id")
     robot: RobotBody | None = Field(None, description="the fields of a robot case file")  # type: ignore[valid-type]
+    run_sweep: bool = Field(
+        True,
+        description="run the case's wheel design sweep ([sweep]: diameters x widths x "
+        "grouser heights, at most max_sweep_points designs) when it has one; the answer's "
+        "'sweep' holds it",
+    )
+    save: bool = Field(False, description="save the result as a run (X-Run-Id header)")
 
 
 class IdentifyRequest(_Body):
@@ -286,7 +294,7 @@ class UncertaintyJob(_Prediction):
     percentiles: list[float] = Field([5.0, 50.0, 95.0], description="band percentiles [%]")
 
 
-JobRequest = Annotated[SweepJob | UncertaintyJob, Field(discriminator="kind")]
+JobRequest = Annotated[SweepJob | UncertaintyJob | SimulateJob, Field(discriminator="kind")]
 
 
 # ----------------------------------------------------------------------------- work
@@ -531,9 +539,53 @@ def tractor_ballast(store: Store, req: BallastRequest, limits: Limits) -> dict[s
     return dict(adv.to_dict())
 
 
-def robot_budget(store: Store, req: RobotBudgetRequest) -> dict[str, Any]:
+def robot_budget(store: Store, req: RobotBudgetRequest, limits: Limits) -> dict[str, Any]:
+    """The budget's ``to_dict()`` and, where the case has a ``[sweep]`` (and ``run_sweep``),
+    its wheel design sweep (:func:`robot_sweep`)."""
     case = robot_case_from_request(store, req.robot_id, _dump(req.robot))
-    return {"robot": case.robot.name or "", "budget": case.budget().to_dict()}
+    out: dict[str, Any] = {
+        "robot": case.robot.name or "",
+        "title": case.title,
+        "budget": case.budget().to_dict(),
+    }
+    if case.sweep is not None and req.run_sweep:
+        out["sweep"] = robot_sweep(case, limits)
+    return out
+
+
+def robot_sweep(case: Any, limits: Limits) -> dict[str, Any]:
+    """A robot case's wheel design sweep (:func:`terramech.vehicle.robot.design_sweep`):
+    what ``terramech robot --format json`` gives (best, steepest, feasible count) and the
+    grid itself (axes [m]; gradeability [deg], motor power [W], margin [N] and feasible,
+    each shaped diameters x widths x grouser heights) for the design chart."""
+    sw = case.sweep
+    axes = (sw["diameters"], sw["widths"], sw["grouser_heights"])
+    designs = int(np.prod([np.size(a) for a in axes]))
+    limits.check("max_sweep_points", designs, "wheel designs of the robot's sweep")
+    res = case.run_sweep()
+    return {
+        "best": res.best,
+        "steepest": res.steepest(),
+        "target_gradeability": res.target_gradeability,
+        "feasible_designs": int(np.sum(res.feasible)),
+        "designs": int(res.feasible.size),
+        "diameters": res.diameters,
+        "widths": res.widths,
+        "grouser_heights": res.grouser_heights,
+        "gradeability": res.gradeability,
+        "motor_power": res.motor_power,
+        "margin": res.margin,
+        "feasible": res.feasible,
+        "units": {
+            "diameters": "m",
+            "widths": "m",
+            "grouser_heights": "m",
+            "gradeability": "deg",
+            "motor_power": "W",
+            "margin": "N",
+            "target_gradeability": "deg",
+        },
+    }
 
 
 def _rows(columns: Mapping[str, list[Any]], limits: Limits) -> None:
@@ -635,6 +687,8 @@ def calibrate(store: Store, req: CalibrateRequest, limits: Limits) -> dict[str, 
 # ----------------------------------------------------------------------------- jobs
 def prepare_job(store: Store, req: Any, limits: Limits) -> tuple[Any, int]:
     """Check a job's inputs before it is queued; returns (what the work needs, points)."""
+    if isinstance(req, SimulateJob):
+        return prepare_simulation(req, limits)
     if isinstance(req, SweepJob):
         from terramech.sweepfile import sweep_from_dict
 

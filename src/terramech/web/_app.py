@@ -25,6 +25,7 @@ from terramech.web import _api
 from terramech.web._build import NotFound, build_tractor, measurements_from_record, refuse_paths
 from terramech.web._jobs import JobRunner
 from terramech.web._limits import Limits, TooMany
+from terramech.web._simulate import simulation_work
 from terramech.web._ui import mount_ui
 
 log = logging.getLogger("terramech.web")
@@ -543,7 +544,9 @@ def create_app(
 
     @api.post("/robot/budget", tags=["robot"], summary="A robot's resistance and power budget")
     def robot_budget(req: _api.RobotBudgetRequest) -> JSONResponse:
-        return JSONResponse(_api.jsonable(_api.robot_budget(store, req)))
+        """``{"robot", "title", "budget"}`` and, for a case with a ``[sweep]``, ``"sweep"``
+        (the wheel design sweep: best, steepest and the grid)."""
+        return _saved("robot", req, _api.robot_budget(store, req, limits), req.save)
 
     @api.post("/identify", tags=["analysis"], summary="Soil parameters from soil tests")
     def identify(req: _api.IdentifyRequest) -> JSONResponse:
@@ -566,11 +569,12 @@ def create_app(
                 f"{limits.max_jobs_per_client} (max_jobs_per_client): wait or cancel one"
             )
         prepared, total = _api.prepare_job(store, req, limits)
-        work = (
-            _api.sweep_work(prepared)
-            if req.kind == "sweep"
-            else _api.uncertainty_work(prepared, req)
-        )
+        if req.kind == "simulate":
+            work = simulation_work(prepared, req)
+        elif req.kind == "sweep":
+            work = _api.sweep_work(prepared)
+        else:
+            work = _api.uncertainty_work(prepared, req)
         inputs = _api.jsonable(req.model_dump(exclude_none=True))
 
         def run(_inputs: dict[str, Any], progress: Any) -> Any:

@@ -36,6 +36,12 @@ class Limits:
     max_calibration_evaluations : int
         Most model evaluations of one calibration [-] (a calibration fitting more parameters
         than this allows is refused).
+    max_simulation_particles : int
+        Most material points of one continuum simulation job [-] (the soil bin's
+        particles: bed length x depth / (dx / particles_per_cell)^2).
+    max_simulation_steps : int
+        Most time steps of one continuum simulation job [-] (the schedule's end time over
+        the time step cfl dx / c); with the particles, what bounds its length.
     job_workers : int
         Worker threads running jobs [-].
     """
@@ -49,6 +55,8 @@ class Limits:
     max_measurement_rows: int = 20_000
     max_jobs_per_client: int = 2
     max_calibration_evaluations: int = 2000
+    max_simulation_particles: int = 50_000
+    max_simulation_steps: int = 500_000
     job_workers: int = 1
 
     def __post_init__(self) -> None:

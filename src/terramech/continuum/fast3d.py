@@ -22,7 +22,9 @@ kernel, the wheel's own update in Python).
    rim the regularised law of :mod:`terramech.continuum.contact` — on the tangential part; the
    per-node forces, weighted by the node weight, and the node's kind go to node arrays); the
    box walls and their impulse; ``v_z = 0`` on the plane; the ghost written as the mirror of
-   its node.
+   its node. With ``reductions="device"`` (CUDA's default) the kernels ``contact_sums`` and
+   ``wall_sum`` then add the wheel's contact sums, its angle-binned rim forces and the wall
+   force up on the device (atomic adds into small arrays), and only those come back.
 3. **G2P** (kernel ``g2p``): ``v_p``, ``C_p``, ``x_p``, ``J``, ``F_e* = (I + dt C) F_e``; the
    principal stretches and directions of ``b = F_e* F_e*^T`` by cyclic **Jacobi rotations**
    (float64 Givens rotations until the off-diagonal part is below 1e-36 of the diagonal, at
@@ -60,6 +62,7 @@ was available to this stage.
 """
 
 import importlib
+import math
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from functools import cache
@@ -594,7 +597,74 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
             },
         ),
     }
+
+    def contact_sums(gfn, gft, gkind, dx, cx, cy, pi, scale, nb, sums, bins):  # pragma: no cover
+        """The sums of :meth:`RigidWheel3D.advance` over the contact nodes (see _SUMS)."""
+        i, j, k = wp.tid()
+        kind = gkind[i, j, k]
+        if kind == 0:
+            return
+        fn = gfn[i, j, k]
+        ft = gft[i, j, k]
+        f = fn + ft
+        x = f8(i) * dx
+        rx = x - cx
+        ry = f8(j) * dx - cy
+        zero = f8(0.0)
+        one = f8(1.0)
+        wp.atomic_add(sums, 0, f[0])
+        wp.atomic_add(sums, 1, f[1])
+        wp.atomic_add(sums, 2, rx * f[1] - ry * f[0])
+        wp.atomic_add(sums, 3, fn[0])
+        wp.atomic_add(sums, 4, fn[1])
+        wp.atomic_add(sums, 5, ft[0])
+        wp.atomic_add(sums, 6, ft[1])
+        wp.atomic_add(sums, 7, wp.max(fn[0], zero))
+        wp.atomic_add(sums, 8, wp.min(fn[0], zero))
+        wp.atomic_add(sums, 9, wp.max(ft[0], zero))
+        wp.atomic_add(sums, 10, wp.min(ft[0], zero))
+        wp.atomic_add(sums, 11, one)
+        wp.atomic_add(sums, 12, fn[2])
+        wp.atomic_add(sums, 13, ft[2])
+        if kind == 2:  # the side face
+            wp.atomic_add(sums, 14, ft[0])
+            wp.atomic_add(sums, 15, one)
+            return
+        angle = wp.atan2(rx, -ry)  # the rim: its extent, entry angle and binned forces
+        wp.atomic_max(sums, 16, x)
+        wp.atomic_min(sums, 17, x)
+        wp.atomic_max(sums, 18, angle)
+        wp.atomic_add(sums, 19, one)
+        d = wp.sqrt(rx * rx + ry * ry)
+        ex = rx / d
+        ey = ry / d
+        b = wp.min(wp.int32((angle + pi) * scale), nb - 1)
+        wp.atomic_add(bins, b, -(fn[0] * ex + fn[1] * ey))
+        wp.atomic_add(bins, nb + b, ft[1] * ex - ft[0] * ey)
+        wp.atomic_add(bins, 2 * nb + b, fn[0])
+        wp.atomic_add(bins, 3 * nb + b, ft[0])
+
+    def wall_sum(gimp, wall, out):  # pragma: no cover
+        """The wall impulse summed over the wall nodes (flat indices ``wall``)."""
+        wp.atomic_add(out, 0, gimp[wall[wp.tid()]])
+
+    kernels["contact_sums"] = _typed(
+        wp,
+        contact_sums,
+        {"gfn": g3(dtype=vec3), "gft": g3(dtype=vec3), "gkind": g3(dtype=i4), "dx": f8}
+        | {"cx": f8, "cy": f8, "pi": f8, "scale": f8, "nb": i4, "sums": arr_f, "bins": arr_f},
+    )
+    kernels["wall_sum"] = _typed(wp, wall_sum, {"gimp": arr_v, "wall": arr_i, "out": arr_v})
     return wp, kernels
+
+
+#: The entries of :meth:`WarpMPM3D.contact_sums`'s first array, in order: force of the soil
+#: on the half wheel x, y [N], torque about the axle [N m], the normal and tangential x, y
+#: sums, the positive and negative parts of the normal and tangential x forces [N], the
+#: contact nodes [-], the normal and tangential z sums [N], the side face's tangential x sum
+#: [N] and nodes [-], the rim nodes' largest and smallest x [m], largest angle [rad], nodes [-].
+_SUMS = 20
+_SUMS_START = np.array([0.0] * 16 + [-np.inf, np.inf, -np.inf, 0.0])
 
 
 #: What :class:`WarpMPM3D` reads from a body (the
@@ -621,11 +691,21 @@ class WarpMPM3D(_HostStepper):
         cores this process may run on. Ignored (1) on CUDA.
     device : str
         A Warp device, ``"cpu"`` or ``"cuda"`` / ``"cuda:0"`` (CUDA: written, untested).
+    reductions : {"auto", "device", "host"}
+        Where the wheel's contact sums and the wall force are formed. ``"device"``: Warp
+        kernels add them up on the device and only those sums come back each step
+        (:meth:`contact_sums`, :meth:`bytes_per_step`); ``"host"``: the contact-kind and
+        force grids (and for :attr:`wall_force` the wall-impulse grid) are copied to numpy and
+        summed there. ``"auto"``: ``"device"`` on CUDA, ``"host"`` on the CPU, where the
+        copy is a view and the numpy sums keep the recorded references to the digit; the two
+        agree to round-off (the order of the sums).
 
     Notes
     -----
     The particle state is read back with the properties (numpy copies), in the reference's
-    order and units (half-domain masses [kg] and forces [N]).
+    order and units (half-domain masses [kg] and forces [N]). With device reductions the
+    wheel's per-node snapshot (``RigidWheel3D.nodes``) is not copied every step: it is
+    filled from the last step's grids by :meth:`sync_nodes`, which :meth:`close` calls.
 
     Examples
     --------
@@ -641,7 +721,12 @@ class WarpMPM3D(_HostStepper):
     """
 
     def __init__(
-        self, reference: ReferenceMPM3D, *, threads: int | None = None, device: str = "cpu"
+        self,
+        reference: ReferenceMPM3D,
+        *,
+        threads: int | None = None,
+        device: str = "cpu",
+        reductions: str = "auto",
     ) -> None:
         ref = reference
         if not isinstance(ref, ReferenceMPM3D):
@@ -660,12 +745,17 @@ class WarpMPM3D(_HostStepper):
                 "WarpMPM3D couples at most one rigid wheel (a continuum.wheel3d.RigidWheel3D) "
                 f"through bodies; got {[type(b).__name__ for b in ref.bodies]}"
             )
+        if reductions not in ("auto", "device", "host"):
+            raise ParameterError(
+                f"reductions must be 'auto', 'device' or 'host', got {reductions!r}"
+            )
         self.bodies: list[Any] = list(ref.bodies)
         self.damping = float(ref.damping)
         wp, self._k = _kernels()
         self._wp = wp
         self.device = fast._warp_device(wp, device)
         on_cpu = self.device.startswith("cpu")
+        self.reductions = ("host" if on_cpu else "device") if reductions == "auto" else reductions
         t = (_default_threads() if threads is None else int(threads)) if on_cpu else 1
         if t < 1:
             raise ParameterError(f"threads must be >= 1, got {threads}")
@@ -721,6 +811,13 @@ class WarpMPM3D(_HostStepper):
         if not self.symmetry:
             wall |= zn <= self.lo + tol
         self._wall_nodes = np.flatnonzero(wall)
+        self._dwall = wp.array(self._wall_nodes.astype(np.int32), dtype=wp.int32, device=dev)
+        self._wsum = wp.zeros(1, dtype=vec3, device=dev)
+        self._sums0 = wp.array(_SUMS_START, dtype=f8, device=dev)
+        self._sums = wp.zeros(_SUMS, dtype=f8, device=dev)
+        nb = max([int(b._dist_bins) for b in self.bodies], default=1)
+        self._bins = wp.zeros(4 * nb, dtype=f8, device=dev)
+        self._pre: tuple[Any, ...] | None = None  # the body's state before the last step
         if isinstance(m, DruckerPrager):
             tb = float(np.tan(np.radians(m.friction_angle)))
             tp = float(np.tan(np.radians(m.dilation_angle)))
@@ -801,13 +898,98 @@ class WarpMPM3D(_HostStepper):
                 "soil state is no longer finite or the box is too small; the state is lost"
             )
         for body in self.bodies:
-            self._wp.synchronize_device(self.device)
-            kind = np.asarray(self._gkind.numpy()).ravel()
-            idx = np.flatnonzero(kind)  # the contact nodes, in flat node order
-            fn = np.asarray(self._gfn.numpy(), float).reshape(-1, 3)[idx]
-            ft = np.asarray(self._gft.numpy(), float).reshape(-1, 3)[idx]
-            body.advance(t, dt, self.damping, self.nodes[idx], fn, ft, kind[idx] == 2)
+            if self.reductions == "device":
+                self._pre = (body.entry_angle, body.rotation, body.travel, body.c.copy())
+                _advance_from_sums(body, t, dt, self.damping, *self.contact_sums(body))
+            else:
+                idx, fn, ft, face = self._contact_nodes()
+                body.advance(t, dt, self.damping, self.nodes[idx], fn, ft, face)
         self.time = t
+
+    def _contact_nodes(self) -> tuple[NDArray[np.int_], Array, Array, NDArray[np.bool_]]:
+        """The last step's contact nodes (flat indices, in order), their normal and tangential
+        forces on the half wheel [N] and which are the side face's: the grids copied."""
+        self._wp.synchronize_device(self.device)
+        kind = np.asarray(self._gkind.numpy()).ravel()
+        idx = np.flatnonzero(kind)  # the contact nodes, in flat node order
+        fn = np.asarray(self._gfn.numpy(), float).reshape(-1, 3)[idx]
+        ft = np.asarray(self._gft.numpy(), float).reshape(-1, 3)[idx]
+        return idx, fn, ft, kind[idx] == 2
+
+    def contact_sums(self, body: Any) -> tuple[Array, Array]:
+        """The contact sums of the last step, added up on the device (Warp atomic adds).
+
+        Parameters
+        ----------
+        body : RigidWheel3D
+            The wheel, in its state before its advance (its centre [m] and bins).
+
+        Returns
+        -------
+        sums : ndarray (20,)
+            The sums :meth:`RigidWheel3D.advance
+            <terramech.continuum.wheel3d.RigidWheel3D.advance>` forms from the per-node
+            forces, in the order of ``_SUMS``'s comment (forces [N], torque [N m], counts,
+            the rim's x extent [m] and largest angle [rad]; +-inf where it has no node).
+        bins : ndarray (4 nb,)
+            The rim-node forces binned by angle as ``RigidWheel._bin`` bins them [N].
+        """
+        wp, nb = self._wp, int(body._dist_bins)
+        wp.copy(self._sums, self._sums0)
+        self._bins.zero_()
+        shape = (self.nx, self.ny, self.nz)
+        args = [self._gfn, self._gft, self._gkind, self.dx, float(body.c[0]), float(body.c[1])]
+        args += [np.pi, nb / (2.0 * np.pi), nb, self._sums, self._bins]
+        wp.launch(self._k["contact_sums"], dim=shape, inputs=args, device=self.device)
+        return np.array(self._sums.numpy(), float), np.array(self._bins.numpy()[: 4 * nb], float)
+
+    def sync_nodes(self) -> None:
+        """Fill the wheel's per-node snapshot (``nodes``) from the last step's grids.
+
+        With device reductions :meth:`step` does not copy the contact grids; this does, once,
+        and builds the snapshot :meth:`RigidWheel3D.advance
+        <terramech.continuum.wheel3d.RigidWheel3D.advance>` would have left (the friction
+        from the wheel's state before that step). :meth:`close` calls it.
+        """
+        if self.reductions != "device" or self._pre is None:
+            return
+        for body in self.bodies:
+            idx, fn, ft, face = self._contact_nodes()
+            position = self.nodes[idx]
+            now = (body.entry_angle, body.rotation, body.travel, body.c)
+            body.entry_angle, body.rotation, body.travel, body.c = self._pre
+            try:
+                rc = position[:, :2] - body.c
+                mu = body._friction(rc, face)
+            finally:
+                body.entry_angle, body.rotation, body.travel, body.c = now
+            angle = np.arctan2(rc[:, 0], -rc[:, 1])
+            body.nodes = {"angle": angle, "position": position, "normal": fn}
+            body.nodes |= {"tangential": ft, "friction": mu, "face": face.astype(float)}
+
+    def close(self) -> None:
+        """Fill the wheel's snapshot (:meth:`sync_nodes`) and stop the host threads."""
+        self.sync_nodes()
+        super().close()
+
+    def bytes_per_step(self) -> dict[str, int]:
+        """Bytes a wheel step moves between host and device, by :attr:`reductions` [B].
+
+        Returns
+        -------
+        dict
+            ``"to_device"`` (the parameter array), ``"to_host"`` (the error flag and either
+            the contact sums and bins or the contact-kind and force grids; with the floor
+            force of ``record_walls``, the wall sum or the wall-impulse grid) and ``"total"``.
+        """
+        nodes = self.nx * self.ny * self.nz
+        up = self._par.size * 8
+        down = 4  # the error flag
+        if self.bodies and self.reductions == "device":
+            down += 8 * (_SUMS + 4 * int(self.bodies[0]._dist_bins)) + 24
+        elif self.bodies:
+            down += nodes * (4 + 24 + 24) + nodes * 24
+        return {"to_device": up, "to_host": down, "total": up + down}
 
     # ------------------------------------------------------------------ state (numpy copies)
     @property
@@ -868,6 +1050,13 @@ class WarpMPM3D(_HostStepper):
     @property
     def wall_force(self) -> Array:
         """Force of the box walls on the soil in the last step, half domain [N], (3,)."""
+        if self.reductions == "device":
+            self._wsum.zero_()
+            flat = self._gimp.flatten()
+            args = [flat, self._dwall, self._wsum]
+            n = self._wall_nodes.size
+            self._wp.launch(self._k["wall_sum"], dim=n, inputs=args, device=self.device)
+            return np.array(self._wsum.numpy()[0], float) / self.dt
         self._wp.synchronize_device(self.device)
         imp = np.asarray(self._gimp.numpy(), float).reshape(-1, 3)[self._wall_nodes]
         return imp.sum(axis=0) / self.dt
@@ -877,3 +1066,31 @@ class WarpMPM3D(_HostStepper):
         """Total grid mass of the last step, nodes weighted [kg]."""
         self._wp.synchronize_device(self.device)
         return float(np.asarray(self._gmass.numpy(), float).sum())
+
+
+def _advance_from_sums(
+    body: Any, t: float, dt: float, damping: float, s: Array, bins: Array
+) -> None:
+    """:meth:`RigidWheel3D.advance <terramech.continuum.wheel3d.RigidWheel3D.advance>` from
+    the device's contact sums ``s`` and bins (:meth:`WarpMPM3D.contact_sums`): the same
+    update of the half wheel, the same history row and the same bins, without the per-node
+    snapshot (:meth:`WarpMPM3D.sync_nodes`)."""
+    from terramech.continuum.wheel import NO_ENTRY
+
+    V, Om, W = body.speed_at(t), body.angular_speed_at(t), body.half_load_at(t)
+    body.vy += dt * (s[1] - W) / (0.5 * body.mass)
+    if damping > 0:
+        body.vy *= math.exp(-damping * dt)
+    body.c = body.c + dt * np.array([V, body.vy])
+    body.rotation += dt * Om
+    body.travel += dt * V
+    rim = s[19] > 0
+    body.entry_angle = float(s[18]) if rim else NO_ENTRY
+    nb = int(body._dist_bins)
+    body._open_sum += bins[: 4 * nb].reshape(4, nb)
+    empty = np.zeros((0, 2))
+    body._bin(t, empty, empty[:, 0], empty, empty)  # the block bookkeeping
+    row = [t, body.c[0], body.c[1], body.vy, V, Om, W, s[1], s[0], s[2]]
+    row += [body.surface - (body.c[1] - body.radius), *s[3:11]]
+    row += [float(s[16] - s[17]) if rim else 0.0, s[11], float("nan"), *s[12:16]]
+    body._rows.append(row)

@@ -76,6 +76,7 @@ from two, against Taichi's 8.2-9.3 with private grids; ``docs/continuum.md`` has
 """
 
 import importlib
+import inspect
 import math
 import os
 import sys
@@ -210,10 +211,36 @@ def _warp_device(wp: Any, device: Any) -> str:
     raise ParameterError(f"device must be 'cpu', 'cuda' or 'cuda:N', got {device!r}")
 
 
-def _typed(wp: Any, func: Any, types: dict[str, Any]) -> Any:
-    """Compile ``func`` as a Warp kernel with argument types ``types`` (set here, not in the
-    signature, so that type checkers never see Warp's call-expression annotations)."""
-    func.__annotations__ = dict(types)
+#: The kernels' arguments by name, by type (:func:`_kernel` reads it with the dimension d):
+#: scalars, particle arrays, the private P2G grids (a slot a slab) and the node grids.
+_ARGS = {
+    "f8": "dx dt gravity lo hix hiy hiz K G tb tp d tcut cx cy pi scale",
+    "i4": "start slot slots row0 sticky sym pad cut cap slabs n nb",
+    "vec[]": "x v imp out",
+    "mat[]": "C Fe Qb sigma",
+    "f8[]": "J fzz szz mass vol0 eps_vp eps_qp hs hp cp par sums bins",
+    "i4[]": "surf err wall",
+    "slots f8": "gm",
+    "slots vec": "gp",
+    "grid vec": "gv gimp gfn gft",
+    "grid f8": "gmass",
+    "grid i4": "gkind",
+}
+
+
+def _kernel(wp: Any, func: Any, dim: int) -> Any:
+    """Compile ``func`` as a Warp kernel of dimension ``dim``, each argument typed by its
+    name (:data:`_ARGS`; set here, not in the signature, so that type checkers never see
+    Warp's call-expression annotations)."""
+    f8, i4 = wp.float64, wp.int32
+    vec, mat = (wp.vec2d, wp.mat22d) if dim == 2 else (wp.vec3d, wp.mat33d)
+    grid, slots = (wp.array2d, wp.array3d) if dim == 2 else (wp.array3d, wp.array4d)
+    types = {"f8": f8, "i4": i4, "slots f8": slots(dtype=f8), "slots vec": slots(dtype=vec)}
+    types |= {f"{k}[]": wp.array(dtype=t) for k, t in (("vec", vec), ("mat", mat))}
+    types |= {f"{k}[]": wp.array(dtype=t) for k, t in (("f8", f8), ("i4", i4))}
+    types |= {f"grid {k}": grid(dtype=t) for k, t in (("vec", vec), ("f8", f8), ("i4", i4))}
+    of = {name: types[kind] for kind, names in _ARGS.items() for name in names.split()}
+    func.__annotations__ = {a: of[a] for a in inspect.signature(func).parameters}
     return wp.kernel(func)
 
 
@@ -232,7 +259,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     # loops would otherwise get adjoints too
     wp.set_module_options({"enable_backward": False}, module=__name__)
     f8, vec2, mat2 = wp.float64, wp.vec2d, wp.mat22d
-    arr_v, arr_m, arr_f = wp.array(dtype=vec2), wp.array(dtype=mat2), wp.array(dtype=f8)
+    arr_f = wp.array(dtype=f8)
 
     def bspline(xs):  # pragma: no cover - runs inside Warp
         """Quadratic B-spline weights of the 3 nodes from the fractional position ``xs``."""
@@ -600,7 +627,6 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
                             break
         return out
 
-    arr_i = wp.array(dtype=wp.int32)
     hardening.__annotations__ = {"x": f8, "hs": arr_f, "hp": arr_f}
     hardening = wp.func(hardening)
     hardening_slope.__annotations__ = {"x": f8, "hs": arr_f, "hp": arr_f}
@@ -916,87 +942,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
             Fe[p] = F
         sigma[p] = s1 * P1 + s2 * P2
 
-    i4 = wp.int32
-    kernels = {
-        "p2g": _typed(
-            wp,
-            p2g,
-            {
-                "x": arr_v,
-                "v": arr_v,
-                "C": arr_m,
-                "sigma": arr_m,
-                "J": arr_f,
-                "mass": arr_f,
-                "vol0": arr_f,
-                "dx": f8,
-                "dt": f8,
-                "start": i4,
-                "slot": i4,
-                "gm": wp.array3d(dtype=f8),
-                "gp": wp.array3d(dtype=vec2),
-                "err": arr_i,
-            },
-        ),
-        "grid": _typed(
-            wp,
-            grid,
-            {
-                "gm": wp.array3d(dtype=f8),
-                "gp": wp.array3d(dtype=vec2),
-                "slots": i4,
-                "row0": i4,
-                "dx": f8,
-                "dt": f8,
-                "gravity": f8,
-                "par": arr_f,
-                "sticky": i4,
-                "lo": f8,
-                "hix": f8,
-                "hiy": f8,
-                "gv": wp.array2d(dtype=vec2),
-                "gimp": wp.array2d(dtype=vec2),
-                "gmass": wp.array2d(dtype=f8),
-                "gfn": wp.array2d(dtype=vec2),
-                "gft": wp.array2d(dtype=vec2),
-            },
-        ),
-        "g2p": _typed(
-            wp,
-            g2p,
-            {
-                "gv": wp.array2d(dtype=vec2),
-                "dx": f8,
-                "dt": f8,
-                "K": f8,
-                "G": f8,
-                "tb": f8,
-                "tp": f8,
-                "d": f8,
-                "cut": i4,
-                "tcut": f8,
-                "start": i4,
-                "x": arr_v,
-                "v": arr_v,
-                "C": arr_m,
-                "Fe": arr_m,
-                "J": arr_f,
-                "fzz": arr_f,
-                "sigma": arr_m,
-                "szz": arr_f,
-                "eps_vp": arr_f,
-                "eps_qp": arr_f,
-                "surf": arr_i,
-                "cap": i4,
-                "hs": arr_f,
-                "hp": arr_f,
-                "cp": arr_f,
-                "slabs": i4,
-                "n": i4,
-                "err": arr_i,
-            },
-        ),
-    }
+    kernels = {"p2g": _kernel(wp, p2g, 2), "grid": _kernel(wp, grid, 2), "g2p": _kernel(wp, g2p, 2)}
     kernels["cap_return"] = cap_return  # wp.funcs, not kernels (fast3d's G2P calls them)
     kernels["pq_return"] = pq_return
     return wp, kernels

@@ -83,7 +83,7 @@ from terramech.continuum.fast import (
     _cap_constants,
     _default_threads,
     _HostStepper,
-    _typed,
+    _kernel,
     warp_available,
 )
 from terramech.continuum.mpm3d import ReferenceMPM3D
@@ -101,8 +101,6 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     wp.init()
     wp.set_module_options({"enable_backward": False}, module=__name__)
     f8, vec3, mat3 = wp.float64, wp.vec3d, wp.mat33d
-    arr_v, arr_m, arr_f = wp.array(dtype=vec3), wp.array(dtype=mat3), wp.array(dtype=f8)
-    arr_i = wp.array(dtype=wp.int32)
     # the 2D kernels' cap return (a wp.func of terramech.continuum.fast; Warp compiles it into
     # this module's G2P kernel): one cap return for the 2D and the 3D solver
     pq_return = fast._kernels()[1]["pq_return"]
@@ -512,91 +510,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
             Fe[p] = F
         sigma[p] = s1 * P1 + s2 * P2 + s3 * P3
 
-    i4 = wp.int32
-    g3 = wp.array3d
-    kernels = {
-        "p2g": _typed(
-            wp,
-            p2g,
-            {
-                "x": arr_v,
-                "v": arr_v,
-                "C": arr_m,
-                "sigma": arr_m,
-                "J": arr_f,
-                "mass": arr_f,
-                "vol0": arr_f,
-                "dx": f8,
-                "dt": f8,
-                "start": i4,
-                "slot": i4,
-                "gm": wp.array4d(dtype=f8),
-                "gp": wp.array4d(dtype=vec3),
-                "err": arr_i,
-            },
-        ),
-        "grid": _typed(
-            wp,
-            grid,
-            {
-                "gm": wp.array4d(dtype=f8),
-                "gp": wp.array4d(dtype=vec3),
-                "slots": i4,
-                "row0": i4,
-                "dx": f8,
-                "dt": f8,
-                "gravity": f8,
-                "par": arr_f,
-                "sticky": i4,
-                "sym": i4,
-                "pad": i4,
-                "lo": f8,
-                "hix": f8,
-                "hiy": f8,
-                "hiz": f8,
-                "gv": g3(dtype=vec3),
-                "gimp": g3(dtype=vec3),
-                "gmass": g3(dtype=f8),
-                "gfn": g3(dtype=vec3),
-                "gft": g3(dtype=vec3),
-                "gkind": g3(dtype=i4),
-            },
-        ),
-        "g2p": _typed(
-            wp,
-            g2p,
-            {
-                "gv": g3(dtype=vec3),
-                "dx": f8,
-                "dt": f8,
-                "K": f8,
-                "G": f8,
-                "tb": f8,
-                "tp": f8,
-                "d": f8,
-                "cut": i4,
-                "tcut": f8,
-                "start": i4,
-                "x": arr_v,
-                "v": arr_v,
-                "C": arr_m,
-                "Fe": arr_m,
-                "Qb": arr_m,
-                "J": arr_f,
-                "sigma": arr_m,
-                "eps_vp": arr_f,
-                "eps_qp": arr_f,
-                "surf": arr_i,
-                "cap": i4,
-                "hs": arr_f,
-                "hp": arr_f,
-                "cp": arr_f,
-                "slabs": i4,
-                "n": i4,
-                "err": arr_i,
-            },
-        ),
-    }
+    kernels = {"p2g": _kernel(wp, p2g, 3), "grid": _kernel(wp, grid, 3), "g2p": _kernel(wp, g2p, 3)}
 
     def contact_sums(gfn, gft, gkind, dx, cx, cy, pi, scale, nb, sums, bins):  # pragma: no cover
         """The sums of :meth:`RigidWheel3D.advance` over the contact nodes (see _SUMS)."""
@@ -644,17 +558,12 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         wp.atomic_add(bins, 2 * nb + b, fn[0])
         wp.atomic_add(bins, 3 * nb + b, ft[0])
 
-    def wall_sum(gimp, wall, out):  # pragma: no cover
-        """The wall impulse summed over the wall nodes (flat indices ``wall``)."""
-        wp.atomic_add(out, 0, gimp[wall[wp.tid()]])
+    def wall_sum(imp, wall, out):  # pragma: no cover
+        """The wall impulse ``imp`` (the grid, flat) summed over the wall nodes ``wall``."""
+        wp.atomic_add(out, 0, imp[wall[wp.tid()]])
 
-    kernels["contact_sums"] = _typed(
-        wp,
-        contact_sums,
-        {"gfn": g3(dtype=vec3), "gft": g3(dtype=vec3), "gkind": g3(dtype=i4), "dx": f8}
-        | {"cx": f8, "cy": f8, "pi": f8, "scale": f8, "nb": i4, "sums": arr_f, "bins": arr_f},
-    )
-    kernels["wall_sum"] = _typed(wp, wall_sum, {"gimp": arr_v, "wall": arr_i, "out": arr_v})
+    kernels["contact_sums"] = _kernel(wp, contact_sums, 3)
+    kernels["wall_sum"] = _kernel(wp, wall_sum, 3)
     return wp, kernels
 
 

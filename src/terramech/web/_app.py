@@ -12,9 +12,11 @@ from contextlib import asynccontextmanager
 from typing import Any
 
 from fastapi import APIRouter, Body, Depends, FastAPI, HTTPException, Query, Request
+from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from terramech import __version__, catalogue
 from terramech.casefile import soil_from_dict, tyre_from_dict
@@ -25,6 +27,7 @@ from terramech.web import _api
 from terramech.web._build import NotFound, build_tractor, measurements_from_record, refuse_paths
 from terramech.web._jobs import JobRunner
 from terramech.web._limits import Limits, TooMany
+from terramech.web._openapi import document_errors
 from terramech.web._simulate import simulation_work
 from terramech.web._ui import mount_ui
 
@@ -103,9 +106,26 @@ def _validation_errors(exc: RequestValidationError) -> list[dict[str, Any]]:
     return out
 
 
+def _refused(request: Request) -> JSONResponse | None:
+    """The 401 of a request to ``/api`` without the token (or None): a body FastAPI cannot
+    read or validate is refused before the route's token check would run."""
+    check = getattr(request.app.state, "auth", None)
+    if check is None or not request.url.path.startswith("/api"):
+        return None
+    try:
+        check(request)
+    except StarletteHTTPException as exc:
+        response = _error(exc.status_code, str(exc.detail))
+        response.headers.update(exc.headers or {})
+        return response
+    return None
+
+
 def _install_handlers(app: FastAPI) -> None:
     @app.exception_handler(RequestValidationError)
-    async def _invalid(_request: Request, exc: RequestValidationError) -> JSONResponse:
+    async def _invalid(request: Request, exc: RequestValidationError) -> JSONResponse:
+        if (refused := _refused(request)) is not None:
+            return refused
         errors = _validation_errors(exc)
         return _error(422, "; ".join(e["message"] for e in errors), errors)
 
@@ -125,6 +145,17 @@ def _install_handlers(app: FastAPI) -> None:
     @app.exception_handler(TerramechError)
     async def _library(_request: Request, exc: TerramechError) -> JSONResponse:
         return _error(422, str(exc))
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request: Request, exc: StarletteHTTPException) -> Any:
+        # FastAPI answers a JSON body it cannot decode (not UTF-8) with a bare 400 "There was
+        # an error parsing the body"; like any other body that is not JSON, it is a 422
+        if exc.status_code == 400 and (refused := _refused(request)) is not None:
+            return refused
+        if exc.status_code == 400 and isinstance(exc.__cause__, UnicodeDecodeError):
+            text = f"the body is not valid JSON (not UTF-8 text: {exc.__cause__.reason})"
+            return _error(422, text, [{"field": "body", "message": text}])
+        return await http_exception_handler(request, exc)
 
 
 class CatchAll:
@@ -422,6 +453,7 @@ def create_app(
     app.add_middleware(CatchAll)
     app.add_middleware(BodyLimit, max_bytes=limits.max_body_bytes)
     _install_handlers(app)
+    document_errors(app)  # the error responses in /openapi.json (terramech.web._openapi)
 
     @app.get("/healthz", tags=["server"], summary="Whether the server and its database answer")
     def healthz() -> JSONResponse:
@@ -431,7 +463,10 @@ def create_app(
             status_code=200 if ok else 503,
         )
 
-    api = APIRouter(prefix="/api", dependencies=[Depends(_auth(token, no_auth))])
+    # FastAPI reads the body before the route's dependencies run: the handlers of body
+    # errors check the token first too (terramech.web._app._refused)
+    app.state.auth = _auth(token, no_auth)
+    api = APIRouter(prefix="/api", dependencies=[Depends(app.state.auth)])
 
     @api.get("/models", tags=["models"], summary="The registered models")
     def list_models() -> list[dict[str, Any]]:

@@ -977,22 +977,132 @@ def _default_threads() -> int:
 
 
 class _HostStepper(ParticleSums):
-    """What the 2D and 3D Warp solvers share: stepping a duration, the host threads, state copies.
+    """What the 2D and 3D Warp solvers share: the set-up (checks, device arrays, the recorded
+    launches), stepping a duration, the host threads and the state's numpy copies.
 
-    The subclass sets ``dt`` [s], ``device``, ``_wp`` (the warp module), ``threads``,
-    ``_pool`` (``threads - 1`` host threads, or None), ``_barrier``, ``_cmds`` (each slab's
-    recorded P2G, grid and G2P launches) and ``_s`` (name -> Warp array), and defines
-    :meth:`step`.
+    The subclass calls :meth:`_begin`, puts its particle arrays in ``_s`` (name -> Warp
+    array), calls :meth:`_grids` and :meth:`_record`, and defines :meth:`step`.
     """
 
+    #: The wheel a solver couples (for messages) and what it reads from it.
+    _BODY: tuple[str, tuple[str, ...]]
     dt: float
+    dx: float
     device: str
     threads: int
+    n_particles: int
+    bodies: list[Any]
     _wp: Any
+    _k: dict[str, Any]
     _pool: ThreadPoolExecutor | None
     _barrier: threading.Barrier | None
     _cmds: list[list[Any]]
     _s: dict[str, Any]
+
+    def _begin(self, ref: Any, threads: int | None, device: str, kernels: Any) -> Any:
+        """Check the reference's model and bodies, take its settings, pick the device and
+        the host threads; returns the warp module."""
+        name, (wheel, api) = type(self).__name__, self._BODY
+        if not isinstance(ref.model, DruckerPrager | DruckerPragerCap):
+            raise ParameterError(
+                f"{name} implements the DruckerPrager and DruckerPragerCap models; "
+                f"got {type(ref.model).__name__}"
+            )
+        if len(ref.bodies) > 1 or any(not all(hasattr(b, a) for a in api) for b in ref.bodies):
+            raise ParameterError(
+                f"{name} couples at most one rigid wheel (a {wheel}) through bodies; "
+                f"got {[type(b).__name__ for b in ref.bodies]}"
+            )
+        self.bodies = list(ref.bodies)
+        self.damping = float(ref.damping)
+        wp, self._k = kernels()
+        self._wp = wp
+        self.device = _warp_device(wp, device)
+        t = (_default_threads() if threads is None else int(threads)) if self._on_cpu else 1
+        if t < 1:
+            raise ParameterError(f"threads must be >= 1, got {threads}")
+        self.n_particles = ref.n_particles
+        self.threads = max(1, min(t, self.n_particles))
+        self.dt, self.dx, self.time = float(ref.dt), float(ref.dx), float(ref.time)
+        self.lo, self.hi = float(ref.lo), tuple(float(h) for h in ref.hi)
+        self.x0 = np.array(ref.x0, float)
+        return wp
+
+    @property
+    def _on_cpu(self) -> bool:
+        return self.device.startswith("cpu")
+
+    def _put(self, a: Any, dtype: Any) -> Any:
+        """A float64 Warp array of ``a`` on the device."""
+        return self._wp.array(np.ascontiguousarray(a, dtype=float), dtype=dtype, device=self.device)
+
+    def _grids(self, shape: tuple[int, ...], vec: Any, npar: int) -> None:
+        """The device's grids: private P2G grids (one a slab), node velocity, wall impulse,
+        node mass, contact forces; the parameter, surface-code and error arrays."""
+        wp, dev, f8 = self._wp, self.device, self._wp.float64
+        self._gm = wp.zeros((self.threads, *shape), dtype=f8, device=dev)
+        self._gp = wp.zeros((self.threads, *shape), dtype=vec, device=dev)
+        self._gv, self._gimp, self._gfn, self._gft = (
+            wp.zeros(shape, dtype=vec, device=dev) for _ in range(4)
+        )
+        self._gmass = wp.zeros(shape, dtype=f8, device=dev)
+        self._par = wp.zeros(npar, dtype=f8, device=dev)
+        self._surf = wp.zeros(self.n_particles, dtype=wp.int32, device=dev)
+        self._err = wp.zeros(1, dtype=wp.int32, device=dev)  # a particle left the grid
+
+    def _wall_nodes_of(self, nodes: Array, low: int) -> NDArray[np.int_]:
+        """The nodes the grid kernel's walls act on (its own test, with a wider margin): the
+        wall impulse is exactly zero elsewhere, so wall_force sums only these (a sum over the
+        whole grid cost about 5 % of a 2D step at dx 10 mm). ``low``: the axes with a wall at
+        ``lo`` (the first ones; 3D's symmetry plane has none)."""
+        tol = 1e-6 * self.dx
+        wall = np.zeros(len(nodes), bool)
+        for a, hi in enumerate(self.hi):
+            wall |= nodes[:, a] >= hi - tol
+            if a < low:
+                wall |= nodes[:, a] <= self.lo + tol
+        return np.flatnonzero(wall)
+
+    def _record(self, m: Any, grid_args: Any, g2p_state: list[str], shape: tuple[int, ...]) -> None:
+        """Record each slab's P2G, grid and G2P launches and start the host threads.
+
+        ``grid_args(r0)``: the grid kernel's arguments for the slab from row ``r0``;
+        ``g2p_state``: the particle arrays the G2P kernel takes after its model constants.
+        """
+        wp, dev, T, s = self._wp, self.device, self.threads, self._s
+        if isinstance(m, DruckerPrager):
+            tb = float(np.tan(np.radians(m.friction_angle)))
+            tp = float(np.tan(np.radians(m.dilation_angle)))
+            cut = m.tension_cutoff
+        else:  # the cap's constants go in through the cp array
+            tb, tp, cut = 0.0, 0.0, None
+        flag, hs, hp, cp = _cap_constants(m)
+        f8 = wp.float64
+        self._cap = {"hs": self._put(hs, f8), "hp": self._put(hp, f8), "cp": self._put(cp, f8)}
+        model = [m.bulk_modulus, m.shear_modulus, tb, tp, m.cohesion, int(cut is not None)]
+        model.append(float(cut or 0.0))
+        pcut = np.linspace(0, self.n_particles, T + 1).astype(int)
+        rcut = np.linspace(0, shape[0], T + 1).astype(int)
+        self._cmds = []
+        for k in range(T):
+            a, b = int(pcut[k]), int(pcut[k + 1])
+            r0, r1 = int(rcut[k]), int(rcut[k + 1])
+            p_in = [s["x"], s["v"], s["C"], s["sigma"], s["J"], s["mass"], s["vol0"]]
+            p_in += [self.dx, self.dt, a, k, self._gm, self._gp, self._err]
+            q_in = [self._gv, self.dx, self.dt, *model, k, *(s[n] for n in g2p_state)]
+            q_in += [self._surf, flag, self._cap["hs"], self._cap["hp"], self._cap["cp"], T]
+            q_in += [self.n_particles, self._err]
+            n_g2p = len(range(k, -(-self.n_particles // _G2P_CHUNK), T)) * _G2P_CHUNK
+            dims = [b - a, (r1 - r0, *shape[1:]), n_g2p]
+            args = [p_in, grid_args(r0), q_in]
+            self._cmds.append(
+                [
+                    wp.launch(self._k[name], dim=d, inputs=i, device=dev, record_cmd=True)
+                    for name, d, i in zip(("p2g", "grid", "g2p"), dims, args, strict=True)
+                ]
+            )
+        self._pool = ThreadPoolExecutor(max_workers=T - 1) if T > 1 else None
+        self._barrier = threading.Barrier(T) if T > 1 else None
 
     def step(self) -> None:  # pragma: no cover - defined by the solvers
         raise NotImplementedError
@@ -1043,6 +1153,68 @@ class _HostStepper(ParticleSums):
         self._wp.synchronize_device(self.device)
         return np.array(self._s[name].numpy(), dtype=float)
 
+    # ------------------------------------------------------------------ state (numpy copies)
+    @property
+    def x(self) -> Array:
+        """Particle positions [m], (n, d)."""
+        return self._get("x")
+
+    @property
+    def v(self) -> Array:
+        """Particle velocities [m s^-1], (n, d)."""
+        return self._get("v")
+
+    @property
+    def C(self) -> Array:
+        """APIC affine velocity matrices [s^-1], (n, d, d)."""
+        return self._get("C")
+
+    @property
+    def Fe(self) -> Array:
+        """Elastic deformation gradients (2D: in-plane) [-], (n, d, d)."""
+        return self._get("Fe")
+
+    @property
+    def J(self) -> Array:
+        """Total volume ratios det F [-], (n,)."""
+        return self._get("J")
+
+    @property
+    def sigma(self) -> Array:
+        """Cauchy stresses (2D: in-plane), tension positive [Pa], (n, d, d)."""
+        return self._get("sigma")
+
+    @property
+    def eps_vp(self) -> Array:
+        """Plastic volumetric strains, compaction positive [-], (n,)."""
+        return self._get("eps_vp")
+
+    @property
+    def eps_qp(self) -> Array:
+        """Accumulated equivalent plastic shear strains [-], (n,)."""
+        return self._get("eps_qp")
+
+    @property
+    def mass(self) -> Array:
+        """Particle masses [kg] (2D: per metre out of plane [kg m^-1]), (n,)."""
+        return self._get("mass")
+
+    @property
+    def surface(self) -> NDArray[np.int_]:
+        """Where each particle's return mapping of the last step ended, (n,) [-].
+
+        The codes of :class:`~terramech.continuum.ReturnResult`: 0 elastic, 1 shear, 2 apex,
+        3 transition, 4 cap, 5 tension cut-off (all 0 before the first step).
+        """
+        self._wp.synchronize_device(self.device)
+        return np.array(self._surf.numpy(), dtype=int)
+
+    @property
+    def grid_mass(self) -> float:
+        """Total grid mass of the last step, nodes weighted [kg] (2D: [kg m^-1])."""
+        self._wp.synchronize_device(self.device)
+        return float(np.asarray(self._gmass.numpy(), float).sum())
+
 
 class WarpMPM(_HostStepper):
     """The :class:`~terramech.continuum.ReferenceMPM` step in Warp kernels (DP or cap, a wheel).
@@ -1070,44 +1242,17 @@ class WarpMPM(_HostStepper):
     step, particle order and units are the reference's.
     """
 
+    _BODY = ("continuum.wheel.RigidWheel", _BODY_API)
+
     def __init__(
         self, reference: ReferenceMPM, *, threads: int | None = None, device: str = "cpu"
     ) -> None:
         ref = reference
-        if not isinstance(ref.model, DruckerPrager | DruckerPragerCap):
-            raise ParameterError(
-                "WarpMPM implements the DruckerPrager and DruckerPragerCap models; "
-                f"got {type(ref.model).__name__}"
-            )
-        if len(ref.bodies) > 1 or any(
-            not all(hasattr(b, a) for a in _BODY_API) for b in ref.bodies
-        ):
-            raise ParameterError(
-                "WarpMPM couples at most one rigid wheel (a continuum.wheel.RigidWheel) "
-                f"through bodies; got {[type(b).__name__ for b in ref.bodies]}"
-            )
-        self.bodies: list[Any] = list(ref.bodies)
-        self.damping = float(ref.damping)
-        wp, self._k = _kernels()
-        self._wp = wp
-        self.device = _warp_device(wp, device)
-        on_cpu = self.device.startswith("cpu")
-        t = (_default_threads() if threads is None else int(threads)) if on_cpu else 1
-        if t < 1:
-            raise ParameterError(f"threads must be >= 1, got {threads}")
-        self.n_particles = ref.n_particles
-        self.threads = max(1, min(t, self.n_particles))
-        self.dt, self.dx, self.time = float(ref.dt), float(ref.dx), float(ref.time)
+        wp = self._begin(ref, threads, device, _kernels)
         self.nx, self.ny = int(ref.nx), int(ref.ny)
-        self.lo, self.hi = float(ref.lo), (float(ref.hi[0]), float(ref.hi[1]))
-        self.x0 = np.array(ref.x0, float)
         m = ref.model
-        dev = self.device
         f8, vec2, mat2 = wp.float64, wp.vec2d, wp.mat22d
-
-        def put(a: Any, dtype: Any) -> Any:
-            return wp.array(np.ascontiguousarray(a, dtype=float), dtype=dtype, device=dev)
-
+        put = self._put
         self._s = {
             "x": put(ref.x, vec2),
             "v": put(ref.v, vec2),
@@ -1122,72 +1267,19 @@ class WarpMPM(_HostStepper):
             "mass": put(ref.mass, f8),
             "vol0": put(ref.vol0, f8),
         }
-        T = self.threads
-        self._gm = wp.zeros((T, self.nx, self.ny), dtype=f8, device=dev)
-        self._gp = wp.zeros((T, self.nx, self.ny), dtype=vec2, device=dev)
-        self._gv = wp.zeros((self.nx, self.ny), dtype=vec2, device=dev)
-        self._gimp = wp.zeros((self.nx, self.ny), dtype=vec2, device=dev)
-        self._gmass = wp.zeros((self.nx, self.ny), dtype=f8, device=dev)
-        self._gfn = wp.zeros((self.nx, self.ny), dtype=vec2, device=dev)
-        self._gft = wp.zeros((self.nx, self.ny), dtype=vec2, device=dev)
-        self._par = wp.zeros(_NPAR, dtype=f8, device=dev)
+        self._grids((self.nx, self.ny), vec2, _NPAR)
         ii, jj = np.divmod(np.arange(self.nx * self.ny), self.ny)
         self._nodes = np.stack([ii * self.dx, jj * self.dx], axis=1)
-        # the nodes the grid kernel's walls act on (its own test, with a wider margin): the
-        # wall impulse is exactly zero elsewhere, so wall_force sums only these (a sum over
-        # the whole grid cost about 5 % of a 2D step at dx 10 mm)
-        xn, yn, tol = self._nodes[:, 0], self._nodes[:, 1], 1e-6 * self.dx
-        self._wall_nodes = np.flatnonzero(
-            (xn <= self.lo + tol)
-            | (xn >= self.hi[0] - tol)
-            | (yn <= self.lo + tol)
-            | (yn >= self.hi[1] - tol)
-        )
-        if isinstance(m, DruckerPrager):
-            tb = float(np.tan(np.radians(m.friction_angle)))
-            tp = float(np.tan(np.radians(m.dilation_angle)))
-            cut = m.tension_cutoff
-        else:  # the cap's constants go in through the cp array
-            tb, tp, cut = 0.0, 0.0, None
-        flag, hs, hp, cp = _cap_constants(m)
-        self._cap = {"hs": put(hs, f8), "hp": put(hp, f8), "cp": put(cp, f8)}
-        self._surf = wp.zeros(self.n_particles, dtype=wp.int32, device=dev)
-        self._err = wp.zeros(1, dtype=wp.int32, device=dev)  # a particle left the grid
-        pcut = np.linspace(0, self.n_particles, T + 1).astype(int)
-        rcut = np.linspace(0, self.nx, T + 1).astype(int)
-        s = self._s
-        self._cmds: list[list[Any]] = []
-        for k in range(T):
-            a, b = int(pcut[k]), int(pcut[k + 1])
-            r0, r1 = int(rcut[k]), int(rcut[k + 1])
-            p_in = [s["x"], s["v"], s["C"], s["sigma"], s["J"], s["mass"], s["vol0"]]
-            p_in += [self.dx, self.dt, a, k, self._gm, self._gp, self._err]
+        self._wall_nodes = self._wall_nodes_of(self._nodes, low=2)
+        T = self.threads
+
+        def grid_args(r0: int) -> list[Any]:
             g_in = [self._gm, self._gp, T, r0, self.dx, self.dt, float(ref.gravity), self._par]
-            g_in += [int(ref.walls == "sticky"), self.lo, self.hi[0], self.hi[1]]
-            g_in += [self._gv, self._gimp, self._gmass, self._gfn, self._gft]
-            q_in = [self._gv, self.dx, self.dt, m.bulk_modulus, m.shear_modulus, tb, tp]
-            q_in += [m.cohesion, int(cut is not None), float(cut or 0.0), k]
-            q_in += [s[name] for name in ("x", "v", "C", "Fe", "J", "fzz", "sigma", "szz")]
-            q_in += [s["eps_vp"], s["eps_qp"], self._surf, flag]
-            q_in += [self._cap["hs"], self._cap["hp"], self._cap["cp"], T, self.n_particles]
-            q_in += [self._err]
-            n_g2p = len(range(k, -(-self.n_particles // _G2P_CHUNK), T)) * _G2P_CHUNK
-            launch = wp.launch
-            self._cmds.append(
-                [
-                    launch(self._k["p2g"], dim=b - a, inputs=p_in, device=dev, record_cmd=True),
-                    launch(
-                        self._k["grid"],
-                        dim=(r1 - r0, self.ny),
-                        inputs=g_in,
-                        device=dev,
-                        record_cmd=True,
-                    ),
-                    launch(self._k["g2p"], dim=n_g2p, inputs=q_in, device=dev, record_cmd=True),
-                ]
-            )
-        self._pool = ThreadPoolExecutor(max_workers=T - 1) if T > 1 else None
-        self._barrier = threading.Barrier(T) if T > 1 else None
+            g_in += [int(ref.walls == "sticky"), self.lo, *self.hi]
+            return [*g_in, self._gv, self._gimp, self._gmass, self._gfn, self._gft]
+
+        state = ["x", "v", "C", "Fe", "J", "fzz", "sigma", "szz", "eps_vp", "eps_qp"]
+        self._record(m, grid_args, state, (self.nx, self.ny))
         # On the CPU a Warp array's .numpy() is a view of its memory: keep the views the host
         # reads and writes every step (the per-step .numpy() and .assign() calls cost about
         # 5 % of a 2D step at dx 10 mm); on CUDA they are copies and are made each step.
@@ -1195,7 +1287,7 @@ class WarpMPM(_HostStepper):
             {"par": self._par.numpy(), "err": self._err.numpy()}
             | {"gfn": self._gfn.numpy().reshape(-1, 2), "gft": self._gft.numpy().reshape(-1, 2)}
             | {"gimp": self._gimp.numpy().reshape(-1, 2)}
-            if on_cpu
+            if self._on_cpu
             else None
         )
 
@@ -1246,69 +1338,14 @@ class WarpMPM(_HostStepper):
 
     # ------------------------------------------------------------------ state (numpy copies)
     @property
-    def x(self) -> Array:
-        """Particle positions [m], (n, 2)."""
-        return self._get("x")
-
-    @property
-    def v(self) -> Array:
-        """Particle velocities [m s^-1], (n, 2)."""
-        return self._get("v")
-
-    @property
-    def C(self) -> Array:
-        """APIC affine velocity matrices [s^-1], (n, 2, 2)."""
-        return self._get("C")
-
-    @property
-    def Fe(self) -> Array:
-        """Elastic deformation gradients [-], (n, 2, 2)."""
-        return self._get("Fe")
-
-    @property
-    def J(self) -> Array:
-        """Total volume ratios det F [-], (n,)."""
-        return self._get("J")
-
-    @property
     def fe_zz(self) -> Array:
         """Out-of-plane elastic stretches [-], (n,)."""
         return self._get("fzz")
 
     @property
-    def sigma(self) -> Array:
-        """In-plane Cauchy stresses, tension positive [Pa], (n, 2, 2)."""
-        return self._get("sigma")
-
-    @property
     def sigma_zz(self) -> Array:
         """Out-of-plane Cauchy stresses [Pa], (n,)."""
         return self._get("szz")
-
-    @property
-    def eps_vp(self) -> Array:
-        """Plastic volumetric strains, compaction positive [-], (n,)."""
-        return self._get("eps_vp")
-
-    @property
-    def eps_qp(self) -> Array:
-        """Accumulated equivalent plastic shear strains [-], (n,)."""
-        return self._get("eps_qp")
-
-    @property
-    def mass(self) -> Array:
-        """Particle masses per metre out of plane [kg m^-1], (n,)."""
-        return self._get("mass")
-
-    @property
-    def surface(self) -> NDArray[np.int_]:
-        """Where each particle's return mapping of the last step ended, (n,) [-].
-
-        The codes of :class:`~terramech.continuum.ReturnResult`: 0 elastic, 1 shear, 2 apex,
-        3 transition, 4 cap, 5 tension cut-off (all 0 before the first step).
-        """
-        self._wp.synchronize_device(self.device)
-        return np.array(self._surf.numpy(), dtype=int)
 
     @property
     def wall_force(self) -> Array:
@@ -1319,12 +1356,6 @@ class WarpMPM(_HostStepper):
             self._wp.synchronize_device(self.device)
             imp = np.asarray(self._gimp.numpy(), float).reshape(-1, 2)[self._wall_nodes]
         return np.asarray(imp.sum(axis=0) / self.dt)
-
-    @property
-    def grid_mass(self) -> float:
-        """Total grid mass of the last step [kg m^-1]."""
-        self._wp.synchronize_device(self.device)
-        return float(np.asarray(self._gmass.numpy(), float).sum())
 
     # ------------------------------------------------------------------ state (checkpoints)
     def get_state(self) -> dict[str, Array]:

@@ -63,8 +63,6 @@ was available to this stage.
 
 import importlib
 import math
-import threading
-from concurrent.futures import ThreadPoolExecutor
 from functools import cache
 from typing import Any
 
@@ -75,13 +73,9 @@ from terramech.continuum import fast
 from terramech.continuum.constitutive import (
     ELASTIC,
     MAX_VOLUME_RATIO,
-    DruckerPrager,
-    DruckerPragerCap,
 )
 from terramech.continuum.fast import (
     _G2P_CHUNK,
-    _cap_constants,
-    _default_threads,
     _HostStepper,
     _kernel,
     warp_available,
@@ -629,6 +623,8 @@ class WarpMPM3D(_HostStepper):
     (768, 3, 3)
     """
 
+    _BODY = ("continuum.wheel3d.RigidWheel3D", _BODY_API)
+
     def __init__(
         self,
         reference: ReferenceMPM3D,
@@ -642,50 +638,23 @@ class WarpMPM3D(_HostStepper):
             raise ParameterError(
                 f"WarpMPM3D is built from a ReferenceMPM3D, got {type(ref).__name__}"
             )
-        if not isinstance(ref.model, DruckerPrager | DruckerPragerCap):
-            raise ParameterError(
-                "WarpMPM3D implements the DruckerPrager and DruckerPragerCap models; "
-                f"got {type(ref.model).__name__}"
-            )
-        if len(ref.bodies) > 1 or any(
-            not all(hasattr(b, a) for a in _BODY_API) for b in ref.bodies
-        ):
-            raise ParameterError(
-                "WarpMPM3D couples at most one rigid wheel (a continuum.wheel3d.RigidWheel3D) "
-                f"through bodies; got {[type(b).__name__ for b in ref.bodies]}"
-            )
         if reductions not in ("auto", "device", "host"):
             raise ParameterError(
                 f"reductions must be 'auto', 'device' or 'host', got {reductions!r}"
             )
-        self.bodies: list[Any] = list(ref.bodies)
-        self.damping = float(ref.damping)
-        wp, self._k = _kernels()
-        self._wp = wp
-        self.device = fast._warp_device(wp, device)
-        on_cpu = self.device.startswith("cpu")
-        self.reductions = ("host" if on_cpu else "device") if reductions == "auto" else reductions
-        t = (_default_threads() if threads is None else int(threads)) if on_cpu else 1
-        if t < 1:
-            raise ParameterError(f"threads must be >= 1, got {threads}")
-        self.n_particles = ref.n_particles
-        self.threads = max(1, min(t, self.n_particles))
-        self.dt, self.dx, self.time = float(ref.dt), float(ref.dx), float(ref.time)
+        wp = self._begin(ref, threads, device, _kernels)
+        self.reductions = (
+            ("host" if self._on_cpu else "device") if reductions == "auto" else reductions
+        )
         self.nx, self.ny, self.nz = int(ref.nx), int(ref.ny), int(ref.nz)
-        self.lo = float(ref.lo)
-        self.hi = tuple(float(h) for h in ref.hi)
         self.symmetry = bool(ref.symmetry)
         self.pad = int(ref.pad)
-        self.x0 = np.array(ref.x0, float)
         self.nodes = np.array(ref.nodes, float)
         self.node_weight = np.array(ref.node_weight, float)
         m = ref.model
         dev = self.device
         f8, vec3, mat3 = wp.float64, wp.vec3d, wp.mat33d
-
-        def put(a: Any, dtype: Any) -> Any:
-            return wp.array(np.ascontiguousarray(a, dtype=float), dtype=dtype, device=dev)
-
+        put = self._put
         self._s = {
             "x": put(ref.x, vec3),
             "v": put(ref.v, vec3),
@@ -700,26 +669,10 @@ class WarpMPM3D(_HostStepper):
             "mass": put(ref.mass, f8),
             "vol0": put(ref.vol0, f8),
         }
-        T = self.threads
         shape = (self.nx, self.ny, self.nz)
-        self._gm = wp.zeros((T, *shape), dtype=f8, device=dev)
-        self._gp = wp.zeros((T, *shape), dtype=vec3, device=dev)
-        self._gv = wp.zeros(shape, dtype=vec3, device=dev)
-        self._gimp = wp.zeros(shape, dtype=vec3, device=dev)
-        self._gmass = wp.zeros(shape, dtype=f8, device=dev)
-        self._gfn = wp.zeros(shape, dtype=vec3, device=dev)
-        self._gft = wp.zeros(shape, dtype=vec3, device=dev)
+        self._grids(shape, vec3, 16)
         self._gkind = wp.zeros(shape, dtype=wp.int32, device=dev)
-        self._par = wp.zeros(16, dtype=f8, device=dev)
-        # the nodes of the box walls (the grid kernel's own wall test, with a wider margin):
-        # the wall impulse is exactly zero elsewhere, so wall_force sums only these
-        xn, yn, zn = self.nodes[:, 0], self.nodes[:, 1], self.nodes[:, 2]
-        tol = 1e-6 * self.dx
-        wall = (xn <= self.lo + tol) | (xn >= self.hi[0] - tol) | (yn <= self.lo + tol)
-        wall |= (yn >= self.hi[1] - tol) | (zn >= self.hi[2] - tol)
-        if not self.symmetry:
-            wall |= zn <= self.lo + tol
-        self._wall_nodes = np.flatnonzero(wall)
+        self._wall_nodes = self._wall_nodes_of(self.nodes, low=2 if self.symmetry else 3)
         self._dwall = wp.array(self._wall_nodes.astype(np.int32), dtype=wp.int32, device=dev)
         self._wsum = wp.zeros(1, dtype=vec3, device=dev)
         self._sums0 = wp.array(_SUMS_START, dtype=f8, device=dev)
@@ -727,52 +680,15 @@ class WarpMPM3D(_HostStepper):
         nb = max([int(b._dist_bins) for b in self.bodies], default=1)
         self._bins = wp.zeros(4 * nb, dtype=f8, device=dev)
         self._pre: tuple[Any, ...] | None = None  # the body's state before the last step
-        if isinstance(m, DruckerPrager):
-            tb = float(np.tan(np.radians(m.friction_angle)))
-            tp = float(np.tan(np.radians(m.dilation_angle)))
-            cut = m.tension_cutoff
-        else:  # the cap's constants go in through the cp array (the 2D solver's)
-            tb, tp, cut = 0.0, 0.0, None
-        flag, hs, hp, cp = _cap_constants(m)
-        self._cap = {"hs": put(hs, f8), "hp": put(hp, f8), "cp": put(cp, f8)}
-        self._surf = wp.zeros(self.n_particles, dtype=wp.int32, device=dev)
-        self._err = wp.zeros(1, dtype=wp.int32, device=dev)  # a particle left the grid
-        pcut = np.linspace(0, self.n_particles, T + 1).astype(int)
-        rcut = np.linspace(0, self.nx, T + 1).astype(int)
-        s = self._s
-        self._cmds: list[list[Any]] = []
-        for k in range(T):
-            a, b = int(pcut[k]), int(pcut[k + 1])
-            r0, r1 = int(rcut[k]), int(rcut[k + 1])
-            p_in = [s["x"], s["v"], s["C"], s["sigma"], s["J"], s["mass"], s["vol0"]]
-            p_in += [self.dx, self.dt, a, k, self._gm, self._gp, self._err]
+        T = self.threads
+
+        def grid_args(r0: int) -> list[Any]:
             g_in = [self._gm, self._gp, T, r0, self.dx, self.dt, float(ref.gravity), self._par]
-            g_in += [int(ref.walls == "sticky"), int(self.symmetry), self.pad, self.lo]
-            g_in += [self.hi[0], self.hi[1], self.hi[2]]
-            g_in += [self._gv, self._gimp, self._gmass, self._gfn, self._gft, self._gkind]
-            q_in = [self._gv, self.dx, self.dt, m.bulk_modulus, m.shear_modulus, tb, tp]
-            q_in += [m.cohesion, int(cut is not None), float(cut or 0.0), k]
-            q_in += [s[name] for name in ("x", "v", "C", "Fe", "Qb", "J", "sigma")]
-            q_in += [s["eps_vp"], s["eps_qp"]]
-            q_in += [self._surf, flag, self._cap["hs"], self._cap["hp"], self._cap["cp"], T]
-            q_in += [self.n_particles, self._err]
-            n_g2p = len(range(k, -(-self.n_particles // _G2P_CHUNK), T)) * _G2P_CHUNK
-            launch = wp.launch
-            self._cmds.append(
-                [
-                    launch(self._k["p2g"], dim=b - a, inputs=p_in, device=dev, record_cmd=True),
-                    launch(
-                        self._k["grid"],
-                        dim=(r1 - r0, self.ny, self.nz),
-                        inputs=g_in,
-                        device=dev,
-                        record_cmd=True,
-                    ),
-                    launch(self._k["g2p"], dim=n_g2p, inputs=q_in, device=dev, record_cmd=True),
-                ]
-            )
-        self._pool = ThreadPoolExecutor(max_workers=T - 1) if T > 1 else None
-        self._barrier = threading.Barrier(T) if T > 1 else None
+            g_in += [int(ref.walls == "sticky"), int(self.symmetry), self.pad, self.lo, *self.hi]
+            return [*g_in, self._gv, self._gimp, self._gmass, self._gfn, self._gft, self._gkind]
+
+        state = ["x", "v", "C", "Fe", "Qb", "J", "sigma", "eps_vp", "eps_qp"]
+        self._record(m, grid_args, state, shape)
 
     # ------------------------------------------------------------------ stepping
     def step(self) -> None:
@@ -902,61 +818,6 @@ class WarpMPM3D(_HostStepper):
 
     # ------------------------------------------------------------------ state (numpy copies)
     @property
-    def x(self) -> Array:
-        """Particle positions [m], (n, 3)."""
-        return self._get("x")
-
-    @property
-    def v(self) -> Array:
-        """Particle velocities [m s^-1], (n, 3)."""
-        return self._get("v")
-
-    @property
-    def C(self) -> Array:
-        """APIC affine velocity matrices [s^-1], (n, 3, 3)."""
-        return self._get("C")
-
-    @property
-    def Fe(self) -> Array:
-        """Elastic deformation gradients [-], (n, 3, 3)."""
-        return self._get("Fe")
-
-    @property
-    def J(self) -> Array:
-        """Total volume ratios det F [-], (n,)."""
-        return self._get("J")
-
-    @property
-    def sigma(self) -> Array:
-        """Cauchy stresses, tension positive [Pa], (n, 3, 3)."""
-        return self._get("sigma")
-
-    @property
-    def eps_vp(self) -> Array:
-        """Plastic volumetric strains, compaction positive [-], (n,)."""
-        return self._get("eps_vp")
-
-    @property
-    def eps_qp(self) -> Array:
-        """Accumulated equivalent plastic shear strains [-], (n,)."""
-        return self._get("eps_qp")
-
-    @property
-    def mass(self) -> Array:
-        """Particle masses [kg], (n,)."""
-        return self._get("mass")
-
-    @property
-    def surface(self) -> NDArray[np.int_]:
-        """Where each particle's return mapping of the last step ended, (n,) [-].
-
-        The codes of :class:`~terramech.continuum.ReturnResult`: 0 elastic, 1 shear, 2 apex,
-        3 transition, 4 cap, 5 tension cut-off (all 0 before the first step).
-        """
-        self._wp.synchronize_device(self.device)
-        return np.array(self._surf.numpy(), dtype=int)
-
-    @property
     def wall_force(self) -> Array:
         """Force of the box walls on the soil in the last step, half domain [N], (3,)."""
         if self.reductions == "device":
@@ -969,12 +830,6 @@ class WarpMPM3D(_HostStepper):
         self._wp.synchronize_device(self.device)
         imp = np.asarray(self._gimp.numpy(), float).reshape(-1, 3)[self._wall_nodes]
         return imp.sum(axis=0) / self.dt
-
-    @property
-    def grid_mass(self) -> float:
-        """Total grid mass of the last step, nodes weighted [kg]."""
-        self._wp.synchronize_device(self.device)
-        return float(np.asarray(self._gmass.numpy(), float).sum())
 
 
 def _advance_from_sums(

@@ -704,6 +704,58 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     }  # fmt: skip
     pq_return = wp.func(pq_return)
 
+    def principal_return(
+        e, evp, K, G, Jn, Jt, tb, tp, d, cut, tcut, cap, hs, hp, cp
+    ):  # pragma: no cover
+        """The return on the trial principal logarithmic strains ``e`` (2D and 3D G2P).
+
+        Moduli ``K / J``, ``G / J`` (Cauchy stress); returns the new principal strains, the
+        principal stresses [Pa], the new ``eps_v^p``, the ``eps_q^p`` increment and the code.
+        """
+        Kj = K / Jn
+        Gj = G / Jn
+        e1 = e[0]
+        e2 = e[1]
+        e3 = e[2]
+        ev = e1 + e2 + e3
+        d1 = e1 - ev / f8(3.0)
+        d2 = e2 - ev / f8(3.0)
+        d3 = e3 - ev / f8(3.0)
+        ptr = -Kj * ev
+        qtr = wp.sqrt(f8(6.0)) * Gj * wp.sqrt(d1 * d1 + d2 * d2 + d3 * d3)
+        res = pq_return(ptr, qtr, evp, Kj, Gj, tb, tp, d, cut, tcut, cap, hs, hp, cp)
+        pn = res[0]
+        qn = res[1]
+        code = int(res[2])
+        n1 = e1
+        n2 = e2
+        n3 = e3
+        s1 = -ptr + f8(2.0) * Gj * d1
+        s2 = -ptr + f8(2.0) * Gj * d2
+        s3 = -ptr + f8(2.0) * Gj * d3
+        if code != int(ELASTIC):
+            scale = f8(0.0)
+            if qtr > f8(0.0):
+                scale = qn / qtr
+            n1 = d1 * scale - pn / Kj / f8(3.0)
+            n2 = d2 * scale - pn / Kj / f8(3.0)
+            n3 = d3 * scale - pn / Kj / f8(3.0)
+            s1 = -pn + f8(2.0) * Gj * d1 * scale
+            s2 = -pn + f8(2.0) * Gj * d2 * scale
+            s3 = -pn + f8(2.0) * Gj * d3 * scale
+            evp = evp + (ptr - pn) / Kj
+        if Jt > Jn:  # the opening cut off is no dilation of the point's own
+            evp = evp + wp.log(Jt / Jn)
+        dq = (qtr - qn) / (f8(3.0) * Gj)
+        return vec3(n1, n2, n3), vec3(s1, s2, s3), evp, dq, code
+
+    principal_return.__annotations__ = {
+        "e": vec3, "evp": f8, "K": f8, "G": f8, "Jn": f8, "Jt": f8, "tb": f8, "tp": f8,
+        "d": f8, "cut": wp.int32, "tcut": f8, "cap": wp.int32, "hs": arr_f, "hp": arr_f,
+        "cp": arr_f,
+    }  # fmt: skip
+    principal_return = wp.func(principal_return)
+
     def p2g(x, v, C, sigma, J, mass, vol0, dx, dt, start, slot, gm, gp, err):  # pragma: no cover
         p = wp.tid() + start
         inv = f8(1.0) / dx
@@ -894,42 +946,20 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         e1 = f8(0.5) * wp.log(mid + r)
         e2 = f8(0.5) * wp.log(mid - r)
         e3 = wp.log(fzz[p])
-        # Drucker-Prager in Cauchy stress: moduli K / J and G / J
-        Kj = K / Jn
-        Gj = G / Jn
-        ev = e1 + e2 + e3
-        d1 = e1 - ev / f8(3.0)
-        d2 = e2 - ev / f8(3.0)
-        d3 = e3 - ev / f8(3.0)
-        ptr = -Kj * ev
-        qtr = wp.sqrt(f8(6.0)) * Gj * wp.sqrt(d1 * d1 + d2 * d2 + d3 * d3)
-        # either soil model's return (moduli K / J, G / J as above)
-        res = pq_return(ptr, qtr, eps_vp[p], Kj, Gj, tb, tp, d, cut, tcut, cap, hs, hp, cp)
-        pn = res[0]
-        qn = res[1]
-        code = int(res[2])
+        # either soil model's return, in Cauchy stress (moduli K / J and G / J)
+        nn, sp, evp, dq, code = principal_return(
+            vec3(e1, e2, e3), eps_vp[p], K, G, Jn, Jt, tb, tp, d, cut, tcut, cap, hs, hp, cp
+        )
+        eps_vp[p] = evp
+        eps_qp[p] = eps_qp[p] + dq
         plastic = code != int(ELASTIC)
         surf[p] = code
-        n1 = e1
-        n2 = e2
-        n3 = e3
-        s1 = -ptr + f8(2.0) * Gj * d1
-        s2 = -ptr + f8(2.0) * Gj * d2
-        s3 = -ptr + f8(2.0) * Gj * d3
-        if plastic:
-            scale = f8(0.0)
-            if qtr > f8(0.0):
-                scale = qn / qtr
-            n1 = d1 * scale - pn / Kj / f8(3.0)
-            n2 = d2 * scale - pn / Kj / f8(3.0)
-            n3 = d3 * scale - pn / Kj / f8(3.0)
-            s1 = -pn + f8(2.0) * Gj * d1 * scale
-            s2 = -pn + f8(2.0) * Gj * d2 * scale
-            s3 = -pn + f8(2.0) * Gj * d3 * scale
-            eps_vp[p] = eps_vp[p] + (ptr - pn) / Kj
-        if Jt > Jn:  # the opening cut off is no dilation of the point's own
-            eps_vp[p] = eps_vp[p] + wp.log(Jt / Jn)
-        eps_qp[p] = eps_qp[p] + (qtr - qn) / (f8(3.0) * Gj)
+        n1 = nn[0]
+        n2 = nn[1]
+        n3 = nn[2]
+        s1 = sp[0]
+        s2 = sp[1]
+        s3 = sp[2]
         szz[p] = s3
         u1 = vec2(c, s)
         u2 = vec2(-s, c)
@@ -945,6 +975,8 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     kernels = {"p2g": _kernel(wp, p2g, 2), "grid": _kernel(wp, grid, 2), "g2p": _kernel(wp, g2p, 2)}
     kernels["cap_return"] = cap_return  # wp.funcs, not kernels (fast3d's G2P calls them)
     kernels["pq_return"] = pq_return
+    kernels["principal_return"] = principal_return
+    kernels["bspline"] = bspline
     return wp, kernels
 
 

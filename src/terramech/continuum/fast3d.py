@@ -97,18 +97,8 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     f8, vec3, mat3 = wp.float64, wp.vec3d, wp.mat33d
     # the 2D kernels' cap return (a wp.func of terramech.continuum.fast; Warp compiles it into
     # this module's G2P kernel): one cap return for the 2D and the 3D solver
-    pq_return = fast._kernels()[1]["pq_return"]
-
-    def bspline(xs):  # pragma: no cover - runs inside Warp
-        """Quadratic B-spline weights of the 3 nodes from the fractional position ``xs``."""
-        return vec3(
-            f8(0.5) * (f8(1.5) - xs) * (f8(1.5) - xs),
-            f8(0.75) - (xs - f8(1.0)) * (xs - f8(1.0)),
-            f8(0.5) * (xs - f8(0.5)) * (xs - f8(0.5)),
-        )
-
-    bspline.__annotations__ = {"xs": f8}
-    bspline = wp.func(bspline)
+    shared = fast._kernels()[1]
+    principal_return, bspline = shared["principal_return"], shared["bspline"]
 
     def rotation(app, aqq, apq):  # pragma: no cover - runs inside Warp
         """Jacobi rotation (c, s, t) that zeroes a_pq (Numerical Recipes' convention).
@@ -456,42 +446,21 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         e1 = f8(0.5) * wp.log(lam[0])
         e2 = f8(0.5) * wp.log(lam[1])
         e3 = f8(0.5) * wp.log(lam[2])
-        # the return in Cauchy stress: moduli K / J and G / J
-        Kj = K / Jn
-        Gj = G / Jn
-        ev = e1 + e2 + e3
-        d1 = e1 - ev / f8(3.0)
-        d2 = e2 - ev / f8(3.0)
-        d3 = e3 - ev / f8(3.0)
-        ptr = -Kj * ev
-        qtr = wp.sqrt(f8(6.0)) * Gj * wp.sqrt(d1 * d1 + d2 * d2 + d3 * d3)
-        # either soil model's return: the 2D kernel's own
-        res = pq_return(ptr, qtr, eps_vp[p], Kj, Gj, tb, tp, d, cut, tcut, cap, hs, hp, cp)
-        pn = res[0]
-        qn = res[1]
-        code = int(res[2])
+        # either soil model's return, in Cauchy stress (moduli K / J and G / J): the 2D
+        # kernel's own
+        nn, sp, evp, dq, code = principal_return(
+            vec3(e1, e2, e3), eps_vp[p], K, G, Jn, Jt, tb, tp, d, cut, tcut, cap, hs, hp, cp
+        )
+        eps_vp[p] = evp
+        eps_qp[p] = eps_qp[p] + dq
         plastic = code != int(ELASTIC)
         surf[p] = code
-        n1 = e1
-        n2 = e2
-        n3 = e3
-        s1 = -ptr + f8(2.0) * Gj * d1
-        s2 = -ptr + f8(2.0) * Gj * d2
-        s3 = -ptr + f8(2.0) * Gj * d3
-        if plastic:
-            scale = f8(0.0)
-            if qtr > f8(0.0):
-                scale = qn / qtr
-            n1 = d1 * scale - pn / Kj / f8(3.0)
-            n2 = d2 * scale - pn / Kj / f8(3.0)
-            n3 = d3 * scale - pn / Kj / f8(3.0)
-            s1 = -pn + f8(2.0) * Gj * d1 * scale
-            s2 = -pn + f8(2.0) * Gj * d2 * scale
-            s3 = -pn + f8(2.0) * Gj * d3 * scale
-            eps_vp[p] = eps_vp[p] + (ptr - pn) / Kj
-        if Jt > Jn:  # the opening cut off is no dilation of the point's own
-            eps_vp[p] = eps_vp[p] + wp.log(Jt / Jn)
-        eps_qp[p] = eps_qp[p] + (qtr - qn) / (f8(3.0) * Gj)
+        n1 = nn[0]
+        n2 = nn[1]
+        n3 = nn[2]
+        s1 = sp[0]
+        s2 = sp[1]
+        s3 = sp[2]
         q1 = vec3(Q[0, 0], Q[1, 0], Q[2, 0])
         q2 = vec3(Q[0, 1], Q[1, 1], Q[2, 1])
         q3 = vec3(Q[0, 2], Q[1, 2], Q[2, 2])

@@ -8,7 +8,11 @@ compute the same thing as independent or reference computations.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import math
+import sys
+import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -42,6 +46,15 @@ def test_tail_matrix_is_exact_for_polynomials_and_checks_its_argument():
         gauss_legendre_tail_matrix(0)
 
 
+@pytest.fixture
+def twenty_nodes(monkeypatch):
+    """The compiled solver with the numpy path's 20 nodes on every panel (node rule off),
+    for comparisons with the numpy path at its own tolerance."""
+    nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
+    monkeypatch.setattr(nb, "NODE_SETS", ())
+    return nb
+
+
 def _case():
     wheel = tm.RigidWheel(radius=0.5, width=0.3)
     soil = tm.Soil(
@@ -73,8 +86,8 @@ def test_numba_asked_for_but_missing_names_the_extra(monkeypatch):
 
 
 @pytest.mark.slow  # compiles the kernel (seconds) on a fresh machine
-def test_numba_kernel_agrees_with_the_numpy_path(monkeypatch):
-    nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
+def test_numba_kernel_agrees_with_the_numpy_path(monkeypatch, twenty_nodes):
+    nb = twenty_nodes
     monkeypatch.setattr(WR, "_numba_missing", None)
     wheel, soil = _case()
     stiff = soil.replace(shear_deformation_modulus=0.001)
@@ -133,10 +146,19 @@ def test_pass_derivatives_match_finite_differences():
     sums, up, down = np.zeros(10), np.zeros(10), np.zeros(10)
     tan_phi = math.tan(math.radians(30.0))
     h = 1e-6
-    # driving, light braking (reversal in front), heavy braking, nearly locked; rebound 0.3
-    for fac_a, fac_b in ((1.0, 0.7), (0.9, 1.0), (0.3, 1.0), (0.999, 1.0)):
+    tables = nb.node_tables(phi, jac)[:3]
+    # driving, light braking (reversal in front), heavy braking, nearly locked; rebound 0.3;
+    # a stiff (K = 0.01 m, 20 nodes) and a soft shear response (K = 0.2 m: the node rule
+    # takes 12 or 16 nodes)
+    for fac_a, fac_b, modulus in (
+        (1.0, 0.7, 0.01), (0.9, 1.0, 0.01), (0.3, 1.0, 0.01), (0.999, 1.0, 0.01),
+        (1.0, 0.7, 0.2), (0.9, 1.0, 0.2),
+    ):  # fmt: skip
         for theta1 in (0.05, 0.3, 0.9):
-            args = (1e5, 0.8, 0.4, fac_a, fac_b, 0.5, 1e3, tan_phi, 0.01, math.sqrt(0.3), phi, jac)
+            args = (
+                1e5, 0.8, 0.4, fac_a, fac_b, 0.5, 1e3, tan_phi, modulus, math.sqrt(0.3),
+                *tables, 0,
+            )  # fmt: skip
             nb._pass(theta1, *args, sums)
             nb._pass(theta1 + h, *args, up)
             nb._pass(theta1 - h, *args, down)
@@ -161,10 +183,10 @@ def test_compiled_solver_leaves_an_overload_to_the_numpy_path(monkeypatch):
 
 
 @pytest.mark.slow  # compiles the kernel (seconds) on a fresh machine
-def test_compiled_solver_in_any_order_of_points(monkeypatch):
+def test_compiled_solver_in_any_order_of_points(monkeypatch, twenty_nodes):
     # more loads than slips (continuation along the load), and the same points shuffled
     # (the solver sorts them); each against the numpy reference
-    nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
+    nb = twenty_nodes
     monkeypatch.setattr(WR, "_numba_missing", None)
     wheel, soil = _case()
     load = np.repeat(np.linspace(1e3, 15e3, 40), 5)
@@ -186,10 +208,9 @@ def test_compiled_solver_in_any_order_of_points(monkeypatch):
 
 
 @pytest.mark.slow  # compiles the kernel (seconds) on a fresh machine
-def test_compiled_solver_with_slips_closer_than_their_products_hold(monkeypatch):
+def test_compiled_solver_with_slips_closer_than_their_products_hold(monkeypatch, twenty_nodes):
     # found by tests/test_slow.py under TERRAMECH_NUMBA=1: the continuation's parabola
     # divided by (x1 - x2) (x1 - x3), which underflows to 0 for slips 1e-76 and 2e-309 apart
-    pytest.importorskip("terramech.wheel._wong_reece_numba")
     monkeypatch.setattr(WR, "_numba_missing", None)
     soil = tm.Soil(k_c=0.0, k_phi=1e4, n=1.0, cohesion=0.0, friction_angle=0.0,
                    shear_deformation_modulus=0.125)  # fmt: skip
@@ -201,3 +222,97 @@ def test_compiled_solver_with_slips_closer_than_their_products_hold(monkeypatch)
     got = tm.traction_curve("wong_reece", wheel, soil, 1.0, slip)
     np.testing.assert_allclose(got.sinkage, ref.sinkage, rtol=1e-8)
     np.testing.assert_allclose(got.motion_resistance, ref.motion_resistance, rtol=1e-8)
+
+
+# --------------------------------------------------------------------- the node rule
+def _bench():
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_wong_reece.py"
+    spec = importlib.util.spec_from_file_location("bench_wong_reece", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("bench_wong_reece", module)
+    spec.loader.exec_module(module)
+    return module
+
+
+_LETE = {"k_c": 102e3, "k_phi": 5301e3, "n": 0.79, "cohesion": 1.3e3, "friction_angle": 31.1}
+_RULE_CASES = [  # none of them the benchmarks' (LETE sand with K = 25 mm)
+    ("soft K/R 0.1", (0.5, 0.3), {**_LETE, "shear_deformation_modulus": 0.05}, (1e3, 8e3), {}),
+    ("stiff K/R 0.002, rebound", (0.5, 0.3), {**_LETE, "shear_deformation_modulus": 0.001},
+     (1e3, 8e3), {"exit_sinkage_ratio": 0.3}),
+    ("n 0.2, rebound", (0.5, 0.3), {"k_c": 2.56e3, "k_phi": 43.12e3, "n": 0.2,
+     "cohesion": 1.38e3, "friction_angle": 38.0, "shear_deformation_modulus": 0.01},
+     (300.0, 1500.0), {"exit_sinkage_ratio": 0.3}),
+    ("rover K/R 0.4, rebound 0.9", (0.09, 0.11), {"k_c": 1370.0, "k_phi": 814e3, "n": 1.0,
+     "cohesion": 800.0, "friction_angle": 37.2, "shear_deformation_modulus": 0.036},
+     (30.0, 100.0), {"c1": 0.4, "c2": 0.15, "exit_sinkage_ratio": 0.9}),
+]  # fmt: skip
+
+
+@pytest.mark.slow  # compiles the kernel and runs quad + brentq at tight tolerances (seconds)
+@pytest.mark.parametrize("case", _RULE_CASES, ids=[c[0] for c in _RULE_CASES])
+def test_node_rule_agrees_with_tight_quadrature(monkeypatch, case):
+    # independent: scalar quad (epsrel 1e-11) + brentq (xtol 1e-14) per point, from the
+    # braking locked wheel to 90 % slip; the compiled solver with its node rule must agree
+    # to 1e-6 (sinkage relative; pull and torque relative to 1e-3 of W and W R near zero)
+    nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
+    monkeypatch.setattr(WR, "_numba_missing", None)
+    monkeypatch.setenv(WR.NUMBA_ENV, "1")
+    bench = _bench()
+    _, (radius, width), soil_fields, loads, opts = case
+    wheel = tm.RigidWheel(radius=radius, width=width)
+    soil = tm.Soil(**soil_fields)
+    load = np.array(loads)[:, None]
+    slip = np.array([-np.inf, -3.0, -0.6, -0.15, -0.02, 0.0, 0.02, 0.1, 0.3, 0.6, 0.9])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # quad's round-off warnings at 1e-11
+        ref = bench.reference_curve(
+            wheel, soil, load, slip, epsrel=1e-11, xtol=1e-14,
+            **({"c1": 0.43, "c2": 0.32} | opts),
+        )  # fmt: skip
+    got = tm.traction_curve("wong_reece", wheel, soil, load, slip, **opts)
+    assert np.all(nb.last_passes > 0)
+    w = got.load
+    assert np.max(np.abs(got.sinkage - ref["sinkage"]) / ref["sinkage"]) < 1e-6
+    for q, floor in (("net_traction", 1e-3 * w), ("torque", 1e-3 * w * radius)):
+        scale = np.maximum(np.abs(ref[q]), floor)
+        assert np.max(np.abs(getattr(got, q) - ref[q]) / scale) < 1e-6, q
+
+
+@pytest.mark.slow  # compiles the kernel (seconds)
+def test_node_rule_takes_fewer_nodes_only_where_the_layer_is_wide():
+    nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
+    phi, jac = nb._smoothstep_rule(20)
+    _, _, rule, pow_err = nb.node_tables(phi, jac)
+    assert list(rule[:, 0]) == [12, 16, 20]
+    # thresholds increase with the node count; the last set takes everything
+    assert 0.0 < rule[0, 1] < rule[1, 1] < rule[2, 1] == np.inf
+    # the model error: 1 - exp(-rho x) on the mapped rule against its exact integral, by
+    # hand for 12 nodes at its threshold and at 10x it
+    x, w = nb._smoothstep_rule(12)
+    for rho, ok in ((rule[0, 1], True), (10.0 * rule[0, 1], False)):
+        exact = 1.0 - (1.0 - math.exp(-rho)) / rho
+        err = abs(np.sum(w * -np.expm1(-rho * x)) - exact) / exact
+        assert bool(err <= nb.NODE_TOL) is ok
+    # x^n: exact for n = 1 on every set; n = 0.2 (a sharp end) needs more than 12 nodes
+    assert np.all(pow_err(1.0) < 1e-13)
+    assert pow_err(0.2)[0] > nb.NODE_TOL >= pow_err(0.2)[-1]
+
+
+@pytest.mark.slow  # compiles (seconds)
+def test_polynomial_transcendentals_match_the_math_module():
+    import numba
+
+    nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
+    sin_half = numba.njit(lambda x: nb._sin_half(x))
+    expm1_neg = numba.njit(lambda y: nb._expm1_neg(y))
+    pow_pos = numba.njit(lambda x, p: nb._pow_pos(x, p))
+    rng = np.random.default_rng(3)
+    for x in np.concatenate((rng.uniform(0.0, 0.5 * math.pi, 300), [1e-12, 0.5 * math.pi])):
+        assert abs(sin_half(x) - math.sin(x)) <= 4e-16 * math.sin(x)
+    for y in -np.concatenate((10.0 ** rng.uniform(-15, 3, 300), [0.0, 40.0, 745.0])):
+        want = math.expm1(y)
+        assert abs(expm1_neg(y) - want) <= 4e-16 * abs(want) + (1e-17 if y < -40 else 0.0)
+    for x in np.concatenate((10.0 ** rng.uniform(-30, 0.3, 300), [2.0, 1.0])):
+        for p in (0.2, 0.79, 1.0, 1.3, 3.0):
+            assert abs(pow_pos(x, p) - x**p) <= 1e-14 * x**p

@@ -13,19 +13,30 @@ operating point:
   angle, so the sinkage comes from Newton's method (quadratic convergence) started by
   continuation (extrapolated from the points before, along the slip or the load); on a
   traction-curve grid it takes about one pass per point where the numpy path's bracketed
-  search takes about six. It solves W = load to
-  about 1e-15, the numpy path to its tolerance 1e-9 on the residual, so the two agree to
-  about 2e-9 (``tests/wheel/test_speed_kernels.py``).
+  search takes about six. It solves W = load to about 1e-15.
+
+The pass differs from the numpy path in two ways, both for speed:
+
+- its node loop has no branches and no library calls (sine, exp - 1 and the power are
+  polynomials on reduced arguments, :func:`_sin_half`, :func:`_expm1_neg`,
+  :func:`_pow_pos`, within a few units of the last place of ``math``'s), so LLVM
+  vectorises it (AVX2 here); Numba's SVML route is not open (PyPI's llvmlite has no SVML
+  patch);
+- each panel takes 12, 16 or 20 nodes by an a-priori error estimate (:func:`node_tables`):
+  where the shear stress's boundary layer is wide against the panel (a soft shear
+  response) fewer nodes reach the same model error. Against quad + brentq at tight
+  tolerances the results agree to 1e-7 (3e-7 for K / R = 0.002, the 20-node layout's
+  own error); with :data:`NODE_SETS` = () (20 nodes everywhere) they agree with the numpy
+  path to about 2e-9, its tolerance 1e-9 on the residual (``tests/wheel/test_speed_kernels.py``).
 
 The numpy path stays the reference. :func:`solve_parallel` runs blocks of points on Numba's
-threads (``TERRAMECH_NUMBA=parallel``); on the shared 2-core development machine it was
-not faster than the serial kernel (``benchmarks/bench_models.py``), and a sweep spreads its
-chunks over processes anyway.
+threads (``TERRAMECH_NUMBA=parallel``); a sweep spreads its chunks over processes anyway.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba
 import numpy as np
@@ -175,6 +186,167 @@ def arc_sums(
     return out
 
 
+# Branch-free polynomial forms of the pass's transcendentals (the libm calls were most of a
+# node's cost). Both are accurate to a few units of the last place on their ranges
+# (checked against math.sin and math.expm1 in tests/wheel/test_speed_kernels.py).
+_SIN_C = tuple((-1.0) ** k / math.factorial(2 * k + 1) for k in range(10))
+_EXPM1_C = tuple(1.0 / math.factorial(k) for k in range(1, 14))
+_LN2_HI = 6.93147180369123816490e-01  # fdlibm's split of ln 2 (hi has trailing zeros)
+_LN2_LO = 1.90821492927058770002e-10
+_INV_LN2 = 1.0 / math.log(2.0)
+_LOG_C = tuple(2.0 / (2 * k + 1) for k in range(12))
+
+
+@numba.njit(inline="always")
+def _sin_half(x: float) -> float:
+    """sin(x) for 0 <= x <= pi / 2 by its Taylor series to x^19 (remainder < 3e-16)."""
+    x2 = x * x
+    c = _SIN_C
+    p = c[9]
+    p = p * x2 + c[8]
+    p = p * x2 + c[7]
+    p = p * x2 + c[6]
+    p = p * x2 + c[5]
+    p = p * x2 + c[4]
+    p = p * x2 + c[3]
+    p = p * x2 + c[2]
+    p = p * x2 + c[1]
+    return x + x * x2 * p
+
+
+@numba.njit(inline="always")
+def _pow2(k: int) -> float:
+    """2^k for integer -1022 <= k <= 1023, from its bits (no call, no table)."""
+    return np.int64((k + 1023) << 52).view(np.float64)
+
+
+@numba.njit(inline="always")
+def _expm1_poly(r: float) -> float:
+    """exp(r) - 1 for |r| <= ln 2 / 2 by its Taylor series to r^13 (remainder < 1e-17)."""
+    c = _EXPM1_C
+    p = c[12]
+    p = p * r + c[11]
+    p = p * r + c[10]
+    p = p * r + c[9]
+    p = p * r + c[8]
+    p = p * r + c[7]
+    p = p * r + c[6]
+    p = p * r + c[5]
+    p = p * r + c[4]
+    p = p * r + c[3]
+    p = p * r + c[2]
+    p = p * r + c[1]
+    return r + r * r * p
+
+
+@numba.njit(inline="always")
+def _expm1_neg(y: float) -> float:
+    """exp(y) - 1 for y <= 0: y = -k ln 2 + r, |r| <= ln 2 / 2, then
+    2^-k (exp(r) - 1) + (2^-k - 1); y < -40 is taken as -40 (exp(-40) = 4e-18 is below
+    the last place of 1)."""
+    y = max(y, -40.0)
+    k = int(-y * _INV_LN2 + 0.5)
+    r = (y + k * _LN2_HI) + k * _LN2_LO
+    scale = _pow2(-k)
+    return scale * _expm1_poly(r) + (scale - 1.0)
+
+
+@numba.njit(inline="always")
+def _pow_pos(x: float, power: float) -> float:
+    """x^power for 1e-300 <= x <= 2 and 0 < power <= 3, as exp(power ln x) from the bits of
+    x: x = m 2^e with m in [sqrt(1/2), sqrt(2)), ln m = 2 atanh(f / (2 + f)), f = m - 1, by
+    its series to the 23rd power (remainder < 1e-17), and exp by :func:`_expm1_poly`."""
+    bits = np.float64(x).view(np.int64)
+    e = (bits >> 52) - 1023
+    m = np.int64((bits & 0xFFFFFFFFFFFFF) | 0x3FF0000000000000).view(np.float64)  # [1, 2)
+    big = m > 1.4142135623730951
+    m = 0.5 * m if big else m
+    e = e + 1 if big else e
+    f = m - 1.0
+    s = f / (2.0 + f)
+    s2 = s * s
+    c = _LOG_C
+    p = c[11]
+    p = p * s2 + c[10]
+    p = p * s2 + c[9]
+    p = p * s2 + c[8]
+    p = p * s2 + c[7]
+    p = p * s2 + c[6]
+    p = p * s2 + c[5]
+    p = p * s2 + c[4]
+    p = p * s2 + c[3]
+    p = p * s2 + c[2]
+    p = p * s2 + c[1]
+    p = p * s2 + c[0]
+    # y = power ln x, e ln 2 kept in two parts (e ln2_hi is exact) until the reduction
+    y_hi = power * (e * _LN2_HI)
+    y_lo = power * (e * _LN2_LO + s * p)
+    y = y_hi + y_lo
+    k = int(math.floor(y * _INV_LN2 + 0.5))  # noqa: RUF046 (an int64 for Numba's typing)
+    r = (y_hi - k * _LN2_HI) + (y_lo - k * _LN2_LO)
+    return _pow2(k) * (1.0 + _expm1_poly(r))
+
+
+@numba.njit(inline="always", fastmath=True)
+def _node(
+    delta: float,
+    ddelta: float,
+    sh: float,
+    sh2: float,
+    ch: float,
+    weight: float,
+    dweight: float,
+    sigma: float,
+    dsigma: float,
+    strength: float,
+    dstrength: float,
+    s1: float,
+    c1: float,
+    r_a: float,
+    r_b: float,
+    modulus: float,
+) -> tuple[float, float, float, float, float, float, float, float, float, float]:
+    """One node's terms of the five sums of :func:`_pass` and of their derivatives, without
+    branches (selects): delta = theta_1 - theta and its half-angle sine ``sh`` (``sh2`` its
+    square) and cosine ``ch``, all with their derivatives d/dtheta_1 (``d...``)."""
+    sin_d = 2.0 * sh * ch
+    cos_d = 1.0 - 2.0 * sh2
+    cos_t = c1 * cos_d + s1 * sin_d
+    sin_t = s1 * cos_d - c1 * sin_d
+    dtheta = 1.0 - ddelta
+    dcos_t = -sin_t * dtheta
+    dsin_t = cos_t * dtheta
+    j = r_a * delta - r_b * s1 + r_b * sin_t
+    dj = r_a * ddelta - r_b * (c1 - cos_t * dtheta)
+    em1 = _expm1_neg(-abs(j) / modulus)  # E - 1, E = exp(-|j| / K); 0 where j = 0
+    sgn = 1.0 if j >= 0.0 else -1.0
+    tau = -sgn * em1 * strength
+    dtau = (1.0 + em1) * dj * strength / modulus - sgn * em1 * dstrength
+    f = sigma * cos_t + tau * sin_t
+    df = dsigma * cos_t + sigma * dcos_t + dtau * sin_t + tau * dsin_t
+    # gross: forward shear whole, rearward shear its horizontal part; inclination: the
+    # forward shear's tau (1 - cos theta)
+    fwd = tau > 0.0
+    gr = tau if fwd else tau * cos_t
+    dgr = dtau if fwd else dtau * cos_t + tau * dcos_t
+    inc = tau * (1.0 - cos_t) if fwd else 0.0
+    dinc = dtau * (1.0 - cos_t) - tau * dcos_t if fwd else 0.0
+    cp = sigma * sin_t
+    dcp = dsigma * sin_t + sigma * dsin_t
+    return (
+        weight * f,
+        weight * tau,
+        weight * gr,
+        weight * cp,
+        weight * inc,
+        dweight * f + weight * df,
+        dweight * tau + weight * dtau,
+        dweight * gr + weight * dgr,
+        dweight * cp + weight * dcp,
+        dweight * inc + weight * dinc,
+    )
+
+
 # fastmath: about 1.2x here (three alternating runs), results within 2e-12 of the strict
 # build. Its no-NaN/no-infinity assumptions hold for valid inputs: every division is by a
 # quantity kept > 0 (depth, d_m, r_m, K, 1 - lambda sin^2) or by g'(delta_rev) < 0 (the
@@ -194,6 +366,8 @@ def _pass(
     sqrt_rebound: float,
     phi: np.ndarray,
     jac: np.ndarray,
+    rule: np.ndarray,
+    first: int,
     sums: np.ndarray,
 ) -> None:
     """One quadrature pass at entry angle ``th1``: ``sums[0:5]`` the five arc sums of
@@ -239,13 +413,23 @@ def _pass(
     c1 = math.cos(th1)
     r_a = radius * fac_a
     r_b = radius * fac_b
-    for i in range(10):
-        sums[i] = 0.0
+    # local accumulators (the sums array could alias phi and jac, which kept every += in
+    # memory): the vertical, torque, gross, compaction, inclination sums, then their
+    # derivatives
+    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = 0.0
     wf0 = frac * d_m
     dwf0 = dfrac * d_m + frac * dd_m
     wr0 = frac * r_m
     dwr0 = dfrac * r_m + frac * dr_m
-    nodes = phi.size
+    # the node rule (:func:`node_tables`): the shear stress's boundary layers are about
+    # K / |dj/d delta| wide, |dj/d delta| = R |a - b cos theta| at most its largest value at
+    # theta_1, theta_2 or the lowest point; a panel of width w spans rho = w / that many
+    # widths, and takes the first node set from ``first`` on whose model error at rho is
+    # within the tolerance
+    cos_t2 = 1.0 - 2.0 * sqrt_rebound * sqrt_rebound * s_half * s_half
+    slope = max(abs(fac_a - fac_b * c1), abs(fac_a - fac_b), abs(fac_a - fac_b * cos_t2))
+    slope *= radius / modulus
+    last = rule.shape[0] - 1
     for q in range(2):
         if q == 0:
             wf, dwf, off_f, doff_f = wf0, dwf0, 0.0, 0.0
@@ -253,10 +437,17 @@ def _pass(
         else:
             wf, dwf, off_f, doff_f = d_m - wf0, dd_m - dwf0, wf0, dwf0
             wr, dwr, off_r, doff_r = r_m - wr0, dr_m - dwr0, wr0, dwr0
+        rho = max(wf, wr) * slope
+        sel = first
+        while sel < last and not (rho <= rule[sel, 1]):
+            sel += 1
+        nodes = int(rule[sel, 0])
+        phi_s = phi[sel]
+        jac_s = jac[sel]
         for k in range(nodes):
-            delta_f = wf * phi[k] + off_f
-            ddelta_f = dwf * phi[k] + doff_f
-            sf = math.sin(0.5 * delta_f)
+            delta_f = wf * phi_s[k] + off_f
+            ddelta_f = dwf * phi_s[k] + doff_f
+            sf = _sin_half(0.5 * delta_f)
             sf2 = sf * sf
             cf = math.sqrt(1.0 - sf2)
             depth = 2.0 * sf * (s1 * cf - c1 * sf)
@@ -264,69 +455,55 @@ def _pass(
             # cancels near the entry: (s1 - sin theta) + sin(theta) delta'
             sin_tf = s1 * (1.0 - 2.0 * sf2) - c1 * 2.0 * sf * cf
             ddepth = 2.0 * sf * (c1 * cf + s1 * sf) + sin_tf * ddelta_f
-            if depth > 0.0:
-                sigma = depth**power * scale
-                dsigma = power * sigma * ddepth / depth
-            else:
-                sigma = 0.0
-                dsigma = 0.0
+            pos = depth > 0.0
+            dpos = depth if pos else 1.0
+            sigma = _pow_pos(dpos, power) * scale if pos else 0.0
+            dsigma = power * sigma * ddepth / dpos
             strength = cohesion + sigma * tan_phi
             dstrength = dsigma * tan_phi
-            for region in range(2):
-                if region == 0:
-                    delta = delta_f
-                    ddelta = ddelta_f
-                    sh = sf
-                    sh2 = sf2
-                    ch = cf
-                    weight = wf * jac[k]
-                    dweight = dwf * jac[k]
-                else:
-                    delta = d_end - (wr * phi[k] + off_r)
-                    ddelta = dd_end - (dwr * phi[k] + doff_r)
-                    sh = math.sin(0.5 * delta)
-                    sh2 = sh * sh
-                    ch = math.sqrt(1.0 - sh2)
-                    weight = wr * jac[k]
-                    dweight = dwr * jac[k]
-                sin_d = 2.0 * sh * ch
-                cos_d = 1.0 - 2.0 * sh2
-                cos_t = c1 * cos_d + s1 * sin_d
-                sin_t = s1 * cos_d - c1 * sin_d
-                dtheta = 1.0 - ddelta
-                dcos_t = -sin_t * dtheta
-                dsin_t = cos_t * dtheta
-                j = r_a * delta - r_b * s1 + r_b * sin_t
-                dj = r_a * ddelta - r_b * (c1 - cos_t * dtheta)
-                em1 = math.expm1(-abs(j) / modulus)  # E - 1, E = exp(-|j| / K)
-                tau = -em1 * strength
-                dtau = (1.0 + em1) * dj * strength / modulus
-                if j < 0.0:
-                    tau = -tau
-                    dtau += em1 * dstrength
-                elif j == 0.0:
-                    tau = 0.0
-                else:
-                    dtau -= em1 * dstrength
-                f = sigma * cos_t + tau * sin_t
-                df = dsigma * cos_t + sigma * dcos_t + dtau * sin_t + tau * dsin_t
-                sums[0] += weight * f
-                sums[5] += dweight * f + weight * df
-                sums[1] += weight * tau
-                sums[6] += dweight * tau + weight * dtau
-                if tau > 0.0:
-                    sums[2] += weight * tau
-                    sums[7] += dweight * tau + weight * dtau
-                    g = tau * (1.0 - cos_t)
-                    sums[4] += weight * g
-                    sums[9] += dweight * g + weight * (dtau * (1.0 - cos_t) - tau * dcos_t)
-                else:
-                    g = tau * cos_t
-                    sums[2] += weight * g
-                    sums[7] += dweight * g + weight * (dtau * cos_t + tau * dcos_t)
-                g = sigma * sin_t
-                sums[3] += weight * g
-                sums[8] += dweight * g + weight * (dsigma * sin_t + sigma * dsin_t)
+            # the front node, then its rear image (same normal stress)
+            t = _node(
+                delta_f, ddelta_f, sf, sf2, cf, wf * jac_s[k], dwf * jac_s[k], sigma, dsigma,
+                strength, dstrength, s1, c1, r_a, r_b, modulus,
+            )  # fmt: skip
+            a0 += t[0]
+            a1 += t[1]
+            a2 += t[2]
+            a3 += t[3]
+            a4 += t[4]
+            a5 += t[5]
+            a6 += t[6]
+            a7 += t[7]
+            a8 += t[8]
+            a9 += t[9]
+            delta = d_end - (wr * phi_s[k] + off_r)
+            sh = _sin_half(0.5 * delta)
+            sh2 = sh * sh
+            t = _node(
+                delta, dd_end - (dwr * phi_s[k] + doff_r), sh, sh2, math.sqrt(1.0 - sh2),
+                wr * jac_s[k], dwr * jac_s[k], sigma, dsigma, strength, dstrength, s1, c1, r_a,
+                r_b, modulus,
+            )  # fmt: skip
+            a0 += t[0]
+            a1 += t[1]
+            a2 += t[2]
+            a3 += t[3]
+            a4 += t[4]
+            a5 += t[5]
+            a6 += t[6]
+            a7 += t[7]
+            a8 += t[8]
+            a9 += t[9]
+    sums[0] = a0
+    sums[1] = a1
+    sums[2] = a2
+    sums[3] = a3
+    sums[4] = a4
+    sums[5] = a5
+    sums[6] = a6
+    sums[7] = a7
+    sums[8] = a8
+    sums[9] = a9
 
 
 # error_model="numpy": a division by zero (coordinates of the continuation closer than
@@ -348,6 +525,8 @@ def _solve_range(
     sqrt_rebound: float,
     phi: np.ndarray,
     jac: np.ndarray,
+    rule: np.ndarray,
+    first: np.ndarray,
     coord: np.ndarray,
     order: np.ndarray,
     ftol: float,
@@ -407,7 +586,7 @@ def _solve_range(
             th1 = 2.0 * math.asin(math.sqrt(0.5 * u))
             _pass(
                 th1, stress_scale[p], n[p], ratio[p], fac_a[p], fac_b[p], radius, cohesion,
-                tan_phi, modulus, sqrt_rebound, phi, jac, sums,
+                tan_phi, modulus, sqrt_rebound, phi, jac, rule, first[p], sums,
             )  # fmt: skip
             passes += 1
             w = sums[0] / tgt
@@ -467,6 +646,8 @@ def solve(
     sqrt_rebound: float,
     phi: np.ndarray,
     jac: np.ndarray,
+    rule: np.ndarray,
+    first: np.ndarray,
     coord: np.ndarray,
     order: np.ndarray,
     ftol: float,
@@ -502,7 +683,8 @@ def solve(
     for blk in range(blocks):
         _solve_range(
             target, u_guess, stress_scale, n, ratio, fac_a, fac_b, radius, cohesion, tan_phi,
-            modulus, sqrt_rebound, phi, jac, coord, order, ftol, blk * npt // blocks,
+            modulus, sqrt_rebound, phi, jac, rule, first, coord, order, ftol,
+            blk * npt // blocks,
             (blk + 1) * npt // blocks, theta1, out, status,
         )  # fmt: skip
     return theta1, out, status
@@ -524,6 +706,8 @@ def solve_parallel(
     sqrt_rebound: float,
     phi: np.ndarray,
     jac: np.ndarray,
+    rule: np.ndarray,
+    first: np.ndarray,
     coord: np.ndarray,
     order: np.ndarray,
     ftol: float,
@@ -537,7 +721,8 @@ def solve_parallel(
     for blk in numba.prange(blocks):
         _solve_range(
             target, u_guess, stress_scale, n, ratio, fac_a, fac_b, radius, cohesion, tan_phi,
-            modulus, sqrt_rebound, phi, jac, coord, order, ftol, blk * npt // blocks,
+            modulus, sqrt_rebound, phi, jac, rule, first, coord, order, ftol,
+            blk * npt // blocks,
             (blk + 1) * npt // blocks, theta1, out, status,
         )  # fmt: skip
     return theta1, out, status
@@ -550,6 +735,72 @@ FTOL = 1e-6
 
 #: Passes per point of the last :func:`solve_all` call (for benchmarks), or None.
 last_passes: np.ndarray | None = None
+
+
+#: Node sets per panel the compiled solver chooses from (the last is the numpy path's
+#: ``NODES_PER_PANEL`` rule it is given); ``(20,)`` alone turns the node rule off
+#: (``tests/wheel/test_speed_kernels.py`` compares with the numpy path so).
+NODE_SETS: tuple[int, ...] = (12, 16)
+
+#: Model error per panel (relative) a node set may leave to be chosen (:func:`node_tables`).
+NODE_TOL = 1e-10
+
+_tables: dict[tuple[float, ...], tuple[Any, ...]] = {}
+
+
+def _smoothstep_rule(nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """The numpy path's panel rule (``wong_reece._Arc.build``): Gauss-Legendre on [0, 1]
+    mapped by x = t^4 (35 - 84 t + 70 t^2 - 20 t^3); nodes x and weights phi'(t) w."""
+    from terramech._numerics import gauss_legendre_unit
+
+    t, w = gauss_legendre_unit(nodes)
+    return t**4 * (35.0 + t * (-84.0 + t * (70.0 - 20.0 * t))), 140.0 * t**3 * (1.0 - t) ** 3 * w
+
+
+def node_tables(phi: np.ndarray, jac: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any]:
+    """The node sets of the compiled pass and the a-priori error estimate that picks one.
+
+    Sets: :data:`NODE_SETS` below ``phi.size`` nodes, then the rule ``phi``, ``jac`` given
+    (the numpy path's). Each panel's integrand is smooth except for two features the
+    mapped rule must resolve, and the estimate is the rule's relative error on a model
+    integrand of each, both with exact integrals:
+
+    - the shear stress's boundary layer, 1 - exp(-rho x) on the panel x in [0, 1] (exact
+      1 - (1 - e^-rho) / rho), where rho is the panel's width over the layer's width
+      K / |dj/d delta| (computed in :func:`_pass`); ``rule[i] = (nodes, rho_max)``, rho_max
+      the largest rho below which the set's error stays <= :data:`NODE_TOL` (scanned on a
+      grid of 400 rho from 1e-3 to 1e3);
+    - the normal stress's end behaviour x^n (exact 1 / (n + 1)): ``pow_err(n)`` gives each
+      set's error, and a point starts from the first set within the tolerance.
+
+    Returns the node and weight tables (sets x most nodes, zero-padded), ``rule`` and
+    ``pow_err``.
+    """
+    sizes = (*(k for k in NODE_SETS if k < phi.size), phi.size)
+    key = (*sizes, float(np.sum(phi)), float(np.sum(jac)))
+    if key not in _tables:
+        rules = [_smoothstep_rule(k) for k in sizes[:-1]] + [(np.asarray(phi), np.asarray(jac))]
+        tab_phi = np.zeros((len(sizes), phi.size))
+        tab_jac = np.zeros((len(sizes), phi.size))
+        rule = np.zeros((len(sizes), 2))
+        rho = np.geomspace(1e-3, 1e3, 400)
+        exact = 1.0 - (-np.expm1(-rho)) / rho
+        for i, (x, w) in enumerate(rules):
+            tab_phi[i, : x.size] = x
+            tab_jac[i, : x.size] = w
+            err = np.abs(np.sum(w * -np.expm1(-rho[:, None] * x), axis=1) - exact) / exact
+            bad = np.flatnonzero(err > NODE_TOL)
+            rule[i] = (
+                x.size,
+                rho[bad[0] - 1] if bad.size and bad[0] > 0 else (0.0 if bad.size else np.inf),
+            )
+        rule[-1, 1] = np.inf  # the last set takes whatever is left
+
+        def pow_err(n: float, rules: list = rules) -> np.ndarray:
+            return np.array([abs(np.sum(w * x**n) * (n + 1.0) - 1.0) for x, w in rules])
+
+        _tables[key] = (tab_phi, tab_jac, rule, pow_err)
+    return _tables[key]
 
 
 def solve_all(
@@ -588,11 +839,19 @@ def solve_all(
         run, blocks = solve_parallel, max(1, min(numba.get_num_threads(), target.size))
     else:
         run, blocks = solve, 1
+    tab_phi, tab_jac, rule, pow_err = node_tables(phi, jac)
+    n = f(n, dtype=float)
+    # the first node set whose model error for the normal stress's end behaviour delta^n
+    # (pow_err) is within the tolerance, per distinct exponent
+    first = np.zeros(n.size, dtype=np.int64)
+    for value in np.unique(n):
+        ok = np.flatnonzero(pow_err(float(value)) <= NODE_TOL)
+        first[n == value] = ok[0] if ok.size else rule.shape[0] - 1
     theta1, sums, status = run(
         target, f(u_guess, dtype=float), f(stress_scale, dtype=float),
-        f(n, dtype=float), f(ratio, dtype=float), f(fac_a, dtype=float), f(fac_b, dtype=float),
+        n, f(ratio, dtype=float), f(fac_a, dtype=float), f(fac_b, dtype=float),
         float(radius), float(cohesion), float(tan_phi), float(modulus), float(sqrt_rebound),
-        f(phi), f(jac), coord, order, FTOL, blocks,
+        tab_phi, tab_jac, rule, first, coord, order, FTOL, blocks,
     )  # fmt: skip
     last_passes = status
     if np.any(status <= 0):

@@ -756,6 +756,19 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     }  # fmt: skip
     principal_return = wp.func(principal_return)
 
+    def rim_friction(par, rx, ry):  # pragma: no cover - runs inside Warp
+        """``mu (1 - exp(-|j| / K_j))`` at a rim node ``(rx, ry)`` from the wheel's centre,
+        ``j`` the interface slip (:func:`terramech.continuum.contact.interface_slip`; ``par``
+        as the grid kernels', :meth:`RigidWheel.kernel_parameters`)."""
+        th = wp.atan2(rx, -ry)
+        te = wp.min(wp.max(par[10], th), th + par[11])
+        ds = wp.sin(te) - wp.sin(th)
+        jd = par[7] * (par[13] * (te - th) - par[14] * ds)
+        return par[8] * (f8(1.0) - wp.exp(-wp.abs(jd) / par[12]))
+
+    rim_friction.__annotations__ = {"par": arr_f, "rx": f8, "ry": f8}
+    rim_friction = wp.func(rim_friction)
+
     def p2g(x, v, C, sigma, J, mass, vol0, dx, dt, start, slot, gm, gp, err):  # pragma: no cover
         p = wp.tid() + start
         inv = f8(1.0) / dx
@@ -820,12 +833,8 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
                     keep = f8(0.0)
                     if vtn > f8(0.0):
                         mu = par[8]
-                        if par[9] != f8(0.0):  # mu (1 - exp(-|j| / K_j)), j: interface_slip
-                            th = wp.atan2(rx, -ry)
-                            te = wp.min(wp.max(par[10], th), th + par[11])
-                            ds = wp.sin(te) - wp.sin(th)
-                            jd = par[7] * (par[13] * (te - th) - par[14] * ds)
-                            mu = par[8] * (f8(1.0) - wp.exp(-wp.abs(jd) / par[12]))
+                        if par[9] != f8(0.0):  # the regularised law
+                            mu = rim_friction(par, rx, ry)
                         keep = wp.max(f8(0.0), f8(1.0) - mu * -vn / vtn)
                     vt_new = vt * keep
                     vx = vw[0] + vt_new[0]
@@ -977,6 +986,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     kernels["pq_return"] = pq_return
     kernels["principal_return"] = principal_return
     kernels["bspline"] = bspline
+    kernels["rim_friction"] = rim_friction
     return wp, kernels
 
 
@@ -1169,6 +1179,16 @@ class _HostStepper(ParticleSums):
         for f in futures:
             f.result()
 
+    def _launch_checked(self, t: float, err: Any = None) -> None:
+        """Run the step to ``t`` [s]; raise where a particle left the grid (``err``: the
+        error flag's host view, or None to copy it)."""
+        self._launch_slabs()
+        if (self._err.numpy() if err is None else err)[0]:
+            raise TerramechError(
+                f"particles left the grid in the step to t = {t:.6g} s (dx {self.dx} m): the "
+                "soil state is no longer finite or the box is too small; the state is lost"
+            )
+
     def run(self, duration: float) -> None:
         """Advance by ``duration`` [s] (whole steps)."""
         for _ in range(int(np.ceil(duration / self.dt - 1e-9))):
@@ -1350,13 +1370,7 @@ class WarpMPM(_HostStepper):
             par[1:] = body.kernel_parameters(t)
         if views is None:
             self._par.assign(par)
-        self._launch_slabs()
-        err = self._err.numpy() if views is None else views["err"]
-        if err[0]:
-            raise TerramechError(
-                f"particles left the grid in the step to t = {t:.6g} s (dx {self.dx} m): the "
-                "soil state is no longer finite or the box is too small; the state is lost"
-            )
+        self._launch_checked(t, None if views is None else views["err"])
         for body in self.bodies:
             if views is None:
                 self._wp.synchronize_device(self.device)

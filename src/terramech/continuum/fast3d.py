@@ -81,7 +81,7 @@ from terramech.continuum.fast import (
     warp_available,
 )
 from terramech.continuum.mpm3d import ReferenceMPM3D
-from terramech.errors import ParameterError, TerramechError
+from terramech.errors import ParameterError
 
 __all__ = ["WarpMPM3D", "warp_available"]
 
@@ -99,6 +99,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     # this module's G2P kernel): one cap return for the 2D and the 3D solver
     shared = fast._kernels()[1]
     principal_return, bspline = shared["principal_return"], shared["bspline"]
+    rim_friction = shared["rim_friction"]
 
     def rotation(app, aqq, apq):  # pragma: no cover - runs inside Warp
         """Jacobi rotation (c, s, t) that zeroes a_pq (Numerical Recipes' convention).
@@ -318,11 +319,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
                         if vtn > f8(0.0):
                             mu = par[8]
                             if par[9] != f8(0.0) and not face:  # the rim's regularised law
-                                th = wp.atan2(rx, -ry)
-                                te = wp.min(wp.max(par[10], th), th + par[11])
-                                ds = wp.sin(te) - wp.sin(th)
-                                jd = par[7] * (par[13] * (te - th) - par[14] * ds)
-                                mu = par[8] * (f8(1.0) - wp.exp(-wp.abs(jd) / par[12]))
+                                mu = rim_friction(par, rx, ry)
                             keep = wp.max(f8(0.0), f8(1.0) - mu * -vn / vtn)
                         vt_new = vt * keep
                         vel = vw + vt_new
@@ -685,12 +682,7 @@ class WarpMPM3D(_HostStepper):
             par[1:15] = body.kernel_parameters(t)
             par[15] = body.face
         self._par.assign(par)
-        self._launch_slabs()
-        if self._err.numpy()[0]:
-            raise TerramechError(
-                f"particles left the grid in the step to t = {t:.6g} s (dx {self.dx} m): the "
-                "soil state is no longer finite or the box is too small; the state is lost"
-            )
+        self._launch_checked(t)
         for body in self.bodies:
             if self.reductions == "device":
                 self._pre = (body.entry_angle, body.rotation, body.travel, body.c.copy())

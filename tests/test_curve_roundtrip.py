@@ -17,6 +17,7 @@ from terramech.cli._app import curve_csv
 from terramech.curve import CSV_ZERO_CONDITION, QUANTITIES, TractionCurve
 from terramech.errors import ParameterError
 from terramech.kinematics import ZeroCondition
+from terramech.registry import get_model
 from terramech.terrain.surface import RigidSurface
 
 LOAM = tm.Soil(
@@ -155,7 +156,11 @@ def test_csv_round_trip_gives_identical_arrays(key):
     assert_same_arrays(c, back)
     cli = TractionCurve.from_csv(curve_csv(c), model=c.model)
     assert cli.shape == c.shape and cli.columns() == c.columns()
+    skipped = get_model(c.model).not_predicted  # brixius: sinkage, contact length
     for q in c.columns():
+        if q in skipped:  # the CLI writes an empty cell, not the placeholder 0: read as NaN
+            assert np.isnan(cli.quantity(q)).all(), q
+            continue
         np.testing.assert_allclose(cli.quantity(q), c.quantity(q), rtol=1e-15, atol=0, err_msg=q)
     assert back.extra_units == c.extra_units
     assert back.model == c.model and back.parameters == {} and back.notes == ()

@@ -88,7 +88,14 @@ _DICT_KEYS = (
 CSV_ZERO_CONDITION = "not recorded in the CSV file (its reference radius is unknown)"
 
 _CSV_HEADER = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[([^\]]*)\])?\s*$")
-_NULL_VALUE = {"undefined": math.nan, "unbounded above": math.inf, "unbounded below": -math.inf}
+#: What a null of a curve dict's column stands for, by its ``kind``; ``"not predicted"`` is
+#: a quantity the model does not predict (the CLI's JSON writes it so, not its placeholder 0)
+_NULL_VALUE = {
+    "undefined": math.nan,
+    "unbounded above": math.inf,
+    "unbounded below": -math.inf,
+    "not predicted": math.nan,
+}
 _PATH_TOKEN = re.compile(r"\.?([^.\[\]]+)|\[(\d+)\]")
 
 
@@ -436,7 +443,10 @@ class TractionCurve:
 
         ``TractionCurve.from_dict(c.to_dict()).to_dict() == c.to_dict()`` for every curve, and
         the arrays are identical. The JSON that ``terramech curve --format json`` writes is
-        this dict.
+        this dict, except that a quantity the model does not predict (the sinkage and contact
+        length of ``brixius`` and ``wismer_luth``) is ``null`` there, a ``nulls`` group of
+        kind ``"not predicted"``, not the placeholder 0 of the model's arrays: it is read
+        back as NaN.
 
         Parameters
         ----------
@@ -606,7 +616,9 @@ class TractionCurve:
         Returns
         -------
         TractionCurve
-            The arrays exactly as written (``repr`` floats, ``nan``/``inf`` included). The
+            The arrays exactly as written (``repr`` floats, ``nan``/``inf`` included; an
+            empty cell, which ``terramech curve`` writes for a quantity the model does not
+            predict, is NaN). The
             shape is one curve of the file's rows, or a family ``(loads, slips)`` where the
             slip column repeats one grid with one load per block (``--load 2kN,4kN``);
             higher-dimensional shapes come back flattened per load row only as far as that
@@ -678,6 +690,9 @@ class TractionCurve:
                             f"{where}: trafficable on data row {i} must be True or False, got {v!r}"
                         )
                     cols[n].append(low == "true")
+                    continue
+                if not v.strip():  # an empty cell: no value (a quantity not predicted)
+                    cols[n].append(math.nan)
                     continue
                 try:
                     cols[n].append(float(v))

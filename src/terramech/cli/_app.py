@@ -776,18 +776,32 @@ def _summary(
 
 
 def _csv_value(v: Any) -> Any:
+    if v is None:  # no value: a quantity the model does not predict (an empty cell)
+        return ""
     if isinstance(v, bool | np.bool_):
         return bool(v)
     return repr(tidy_float(v))
 
 
 def curve_csv(curve: TractionCurve) -> str:
-    """Every column of the curve, SI units in the headers, one row per operating point."""
+    """Every column of the curve, SI units in the headers, one row per operating point.
+
+    A quantity the model does not predict (``ModelInfo.not_predicted``) is an empty cell,
+    not the model's placeholder 0 (:mod:`terramech.cli._not_predicted`).
+    """
+    from terramech.cli._not_predicted import not_predicted
+
     units = curve_units(curve)
     names = curve.columns()
     headers = [f"{n} [{units.get(n, '-')}]" for n in names] + ["trafficable"]
     shape = curve.shape
-    data = [np.broadcast_to(np.asarray(curve.quantity(n)), shape).ravel() for n in names]
+    skip = not_predicted(curve.model)
+    data = [
+        np.full(shape, None, dtype=object).ravel()
+        if n in skip
+        else np.broadcast_to(np.asarray(curve.quantity(n)), shape).ravel()
+        for n in names
+    ]
     data.append(np.broadcast_to(np.asarray(curve.trafficable), shape).ravel())
     rows = [[_csv_value(v) for v in row] for row in zip(*data, strict=True)]
     return render_csv(headers, rows)
@@ -1141,7 +1155,9 @@ def curve_command(
             case, position=position, wheelbase=wheelbase, hitch_height=hitch_height
         )
     if fmt is OutputFormat.json:
-        text = _as_json(curve.to_dict())
+        from terramech.cli._not_predicted import curve_dict
+
+        text = _as_json(curve_dict(curve))
     elif fmt is OutputFormat.csv:
         text = curve_csv(curve)
         for note in curve.notes:
@@ -1330,8 +1346,10 @@ def compare_command(
     base = load_case(case_file) if case_file is not None else None
     case = case.replace(title=run_title(case, base, models=list(curves)))  # what was run
     if fmt is OutputFormat.json:
+        from terramech.cli._not_predicted import curve_dict
+
         data = {
-            "models": {n: c.to_dict() for n, c in curves.items()},
+            "models": {n: curve_dict(c) for n, c in curves.items()},
             "skipped": skipped,
         }
         text = _as_json(data)
@@ -1453,9 +1471,13 @@ def _compare_csv(
     data = [first.slip.ravel(), np.broadcast_to(first.load, shape).ravel()]
     for q in quantities:
         unit = _unit_of(curves, q)
-        for n in curves:
+        for n, c in curves.items():
             headers.append(f"{n} {q} [{unit}]")
-            data.append(values[(n, q)].ravel())
+            v = values[(n, q)].ravel()
+            if q in get_model(c.model.split(" ")[0]).not_predicted or np.all(np.isnan(v)):
+                # not predicted, or no such quantity in this model: empty cells, not nan
+                v = np.full(v.shape, None, dtype=object)
+            data.append(v)
     rows = [[_csv_value(v) for v in row] for row in zip(*data, strict=True)]
     return render_csv(headers, rows)
 

@@ -313,13 +313,14 @@ def curve_report(
     (``--position``, ``load_transfer=True``) is interpolated along its own slip grid instead.
     """
     from terramech.cli._app import OutputFormat, _as_json, _emit
+    from terramech.cli._not_predicted import curve_dict
 
     meas = load_measurements(measured)
     pred = curve if load_transfer else _at_measured_slips(case, case.model, case.options, meas)
     results = _compare_all({curve.model: pred}, meas, None)
     fu = _force_unit(meas, [curve])
     if fmt is OutputFormat.json:
-        text = _as_json({"curve": curve.to_dict(), "measured": measured_json(results, meas)})
+        text = _as_json({"curve": curve_dict(curve), "measured": measured_json(results, meas)})
     elif fmt is OutputFormat.csv:
         text = statistics_csv(results)
     else:
@@ -348,6 +349,7 @@ def compare_report(
     ``--quantity`` flags, or None) limits the comparison to those measured quantities.
     """
     from terramech.cli._app import OutputFormat, _as_json, _emit
+    from terramech.cli._not_predicted import curve_dict
 
     meas = load_measurements(measured)
     wanted = None
@@ -364,7 +366,7 @@ def compare_report(
     results = _compare_all(preds, meas, wanted)
     fu = _force_unit(meas, list(curves.values()))
     if fmt is OutputFormat.json:
-        data = {"models": {n: c.to_dict() for n, c in curves.items()}, "skipped": dict(skipped)}
+        data = {"models": {n: curve_dict(c) for n, c in curves.items()}, "skipped": dict(skipped)}
         text = _as_json({**data, "measured": measured_json(results, meas)})
     elif fmt is OutputFormat.csv:
         text = statistics_csv(results)

@@ -290,6 +290,11 @@ def plot_command(
                 tag = f", {s.row_labels[r]}" if s.row_labels else ""
                 ax.plot(s.x[r], v[r], styles[r % 4], color=f"C{si % 10}", label=f"{s.label}{tag}")
             k_line += 1
+        if not any(np.isfinite(s.values[q]).any() for s in series if q in s.values):
+            # e.g. the sinkage of brixius or wismer_luth, which their files leave empty (null)
+            why = f"no values of {q} in these files (a quantity a model does not predict)"
+            ax.text(0.5, 0.62, why, transform=ax.transAxes, ha="center", va="center", color="0.3")
+            typer.echo(f"terramech: note: {why}", err=True)
         ax.axhline(0.0, color="0.6", lw=0.8)
         ax.axvline(0.0, color="0.6", lw=0.8)
         ax.set_ylabel(f"{name.replace(chr(10), ' ')} [{unit}]")

@@ -531,8 +531,9 @@ def brixius(
     rejected. Empty load or slip arrays are rejected. Mobility number,
     deflection ratio and b/d outside the ranges of ``traction_coefficients.toml`` (as
     commonly quoted, not confirmed against the standard's text) give an
-    :class:`OutOfRangeWarning`. D497 predicts neither sinkage nor contact length: both are
-    reported as 0 and said so in ``notes``.
+    :class:`OutOfRangeWarning`. D497 predicts neither sinkage nor contact length: both are a
+    placeholder 0, said so in ``notes`` (the CLI's tables print "—", its CSV an empty cell,
+    its JSON null).
 
     References
     ----------
@@ -596,7 +597,10 @@ def brixius(
             f"the {tyre.construction}-ply D497 coefficients are UNVERIFIED (see "
             "terramech.catalogue.traction_coefficients)"
         )
-    notes.append("D497 predicts no sinkage or contact length: both reported as 0")
+    notes.append(
+        "D497 predicts no sinkage or contact length: both are a placeholder 0 in the "
+        "curve, not a prediction"
+    )
     gt = gt_ratio * load
     return _ratio_curve(
         "brixius",
@@ -729,8 +733,8 @@ def wismer_luth(
     agricultural soils, bias tyres. The torque ratio is zero at s = 0, which is the
     curve's towed point. Braking points (s < 0) are held there (GT = 0, towed
     resistance), which is the same treatment as in :func:`brixius`, and marked not
-    trafficable. No sinkage or contact length (reported as 0). Empty load or slip arrays
-    are rejected.
+    trafficable. No sinkage or contact length (a placeholder 0, as for D497). Empty load
+    or slip arrays are rejected.
 
     References
     ----------
@@ -764,7 +768,10 @@ def wismer_luth(
             "driving slip only: for s < 0 the tyre is held at its towed point s = 0 (no gross "
             "traction, the towed resistance), marked not trafficable"
         )
-    notes.append("Wismer-Luth predicts no sinkage or contact length: both reported as 0")
+    notes.append(
+        "Wismer-Luth predicts no sinkage or contact length: both are a placeholder 0 in the "
+        "curve, not a prediction"
+    )
     gt = 0.75 * (1.0 - np.exp(-0.3 * cn * s_eval)) * load
     return _ratio_curve(
         "wismer_luth",

@@ -11,6 +11,7 @@ from collections.abc import Callable
 from contextlib import asynccontextmanager
 from typing import Any
 
+import anyio
 from fastapi import APIRouter, Body, Depends, FastAPI, HTTPException, Query, Request
 from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
@@ -455,9 +456,13 @@ def create_app(
     _install_handlers(app)
     document_errors(app)  # the error responses in /openapi.json (terramech.web._openapi)
 
+    # /healthz pings the database on threads of its own: a sync route waits for one of the
+    # 40 worker threads the API's requests share, so under load it would queue behind them
+    health_threads = anyio.CapacityLimiter(2)
+
     @app.get("/healthz", tags=["server"], summary="Whether the server and its database answer")
-    def healthz() -> JSONResponse:
-        ok = store.ping()
+    async def healthz() -> JSONResponse:
+        ok = await anyio.to_thread.run_sync(store.ping, limiter=health_threads)
         return JSONResponse(
             {"status": "ok" if ok else "database unavailable", "version": __version__},
             status_code=200 if ok else 503,

@@ -1018,6 +1018,11 @@ def _default_threads() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _copy(name: str, doc: str) -> Any:
+    """A property reading the particle array ``name`` back as a numpy copy (``doc``)."""
+    return property(lambda self: self._get(name), doc=doc)
+
+
 class _HostStepper(ParticleSums):
     """What the 2D and 3D Warp solvers share: the set-up (checks, device arrays, the recorded
     launches), stepping a duration, the host threads and the state's numpy copies.
@@ -1206,50 +1211,15 @@ class _HostStepper(ParticleSums):
         return np.array(self._s[name].numpy(), dtype=float)
 
     # ------------------------------------------------------------------ state (numpy copies)
-    @property
-    def x(self) -> Array:
-        """Particle positions [m], (n, d)."""
-        return self._get("x")
-
-    @property
-    def v(self) -> Array:
-        """Particle velocities [m s^-1], (n, d)."""
-        return self._get("v")
-
-    @property
-    def C(self) -> Array:
-        """APIC affine velocity matrices [s^-1], (n, d, d)."""
-        return self._get("C")
-
-    @property
-    def Fe(self) -> Array:
-        """Elastic deformation gradients (2D: in-plane) [-], (n, d, d)."""
-        return self._get("Fe")
-
-    @property
-    def J(self) -> Array:
-        """Total volume ratios det F [-], (n,)."""
-        return self._get("J")
-
-    @property
-    def sigma(self) -> Array:
-        """Cauchy stresses (2D: in-plane), tension positive [Pa], (n, d, d)."""
-        return self._get("sigma")
-
-    @property
-    def eps_vp(self) -> Array:
-        """Plastic volumetric strains, compaction positive [-], (n,)."""
-        return self._get("eps_vp")
-
-    @property
-    def eps_qp(self) -> Array:
-        """Accumulated equivalent plastic shear strains [-], (n,)."""
-        return self._get("eps_qp")
-
-    @property
-    def mass(self) -> Array:
-        """Particle masses [kg] (2D: per metre out of plane [kg m^-1]), (n,)."""
-        return self._get("mass")
+    x = _copy("x", "Particle positions [m], (n, d).")
+    v = _copy("v", "Particle velocities [m s^-1], (n, d).")
+    C = _copy("C", "APIC affine velocity matrices [s^-1], (n, d, d).")
+    Fe = _copy("Fe", "Elastic deformation gradients (2D: in-plane) [-], (n, d, d).")
+    J = _copy("J", "Total volume ratios det F [-], (n,).")
+    sigma = _copy("sigma", "Cauchy stresses (2D: in-plane), tension positive [Pa], (n, d, d).")
+    eps_vp = _copy("eps_vp", "Plastic volumetric strains, compaction positive [-], (n,).")
+    eps_qp = _copy("eps_qp", "Accumulated equivalent plastic shear strains [-], (n,).")
+    mass = _copy("mass", "Particle masses [kg] (2D: per metre out of plane [kg m^-1]), (n,).")
 
     @property
     def surface(self) -> NDArray[np.int_]:
@@ -1383,15 +1353,8 @@ class WarpMPM(_HostStepper):
         self.time = t
 
     # ------------------------------------------------------------------ state (numpy copies)
-    @property
-    def fe_zz(self) -> Array:
-        """Out-of-plane elastic stretches [-], (n,)."""
-        return self._get("fzz")
-
-    @property
-    def sigma_zz(self) -> Array:
-        """Out-of-plane Cauchy stresses [Pa], (n,)."""
-        return self._get("szz")
+    fe_zz = _copy("fzz", "Out-of-plane elastic stretches [-], (n,).")
+    sigma_zz = _copy("szz", "Out-of-plane Cauchy stresses [Pa], (n,).")
 
     @property
     def wall_force(self) -> Array:

@@ -7,50 +7,36 @@ Drucker-Prager and the modified Drucker-Prager/Cap, in the box with the symmetry
 :class:`~terramech.continuum.wheel3d.RigidWheel3D` (rim and side-face contact in the grid
 kernel, the wheel's own update in Python).
 
-1. **P2G** (kernel ``p2g``): quadratic B-spline weights of the 27 nodes around a particle,
-   mass and APIC momentum added into a grid. On the CPU the particles are cut into
-   ``threads`` contiguous slabs, each launched from its own host thread into its own private
-   grid (``wp.launch`` releases the GIL; one CPU launch runs on one core); on CUDA one launch
-   covers every particle and the adds are atomic.
-2. **Grid** (kernel ``grid``, over the nodes, in slabs of ``x`` rows on the CPU): the private
-   grids summed and cleared; the **fold** about the symmetry plane (a node ``k`` dx above the
-   plane adds the mass and the reflected momentum of its mirror ghost ``k`` dx below, a node
-   on the plane doubles its own; the ghost's thread does nothing); ``v = p / m - dt g e_y``;
-   the damping factor; the wheel's grid-node contact
-   (:meth:`RigidWheel3D.contact <terramech.continuum.wheel3d.RigidWheel3D.contact>`: rim or
-   side face by the nearer surface, the approaching normal part removed, Coulomb — or on the
-   rim the regularised law of :mod:`terramech.continuum.contact` — on the tangential part; the
-   per-node forces, weighted by the node weight, and the node's kind go to node arrays); the
-   box walls and their impulse; ``v_z = 0`` on the plane; the ghost written as the mirror of
-   its node. With ``reductions="device"`` (CUDA's default) the kernels ``contact_sums`` and
-   ``wall_sum`` then add the wheel's contact sums, its angle-binned rim forces and the wall
-   force up on the device (atomic adds into small arrays), and only those come back.
-3. **G2P** (kernel ``g2p``): ``v_p``, ``C_p``, ``x_p``, ``J``, ``F_e* = (I + dt C) F_e``; the
-   principal stretches and directions of ``b = F_e* F_e*^T`` by cyclic **Jacobi rotations**
-   (float64 Givens rotations until the off-diagonal part is below 1e-36 of the diagonal, at
-   most 10 sweeps; the reference uses LAPACK's ``eigh``: the same decomposition to
-   round-off). The rotations are **warm-started** from the particle's principal directions
-   of the step before (kept in a state array, ``Q_b``): ``b`` changes by ``dt C`` a step, so
-   ``Q_b^T b Q_b`` is diagonal but for about ``1e-4`` of it and two sweeps finish it instead
-   of three or four from the identity; a rotation whose angle is below 1e-3 takes its
-   ``tan`` and ``cos`` from their series (to 1e-17, one division instead of two square roots
-   and two divisions), and one whose element is already below the threshold is skipped.
-   Only the directions' order and signs depend on the start, and nothing computed from them
-   does. The directions are carried without re-orthonormalisation: the rotations keep them
+What the two solvers share is written once in :mod:`terramech.continuum.fast`: the host side
+(``_HostStepper``: checks, device arrays, the slabs' recorded launches, host threads, state
+copies), the kernels' argument types (``_kernel``), the B-spline weights, the rim's friction
+law and the whole return on the principal strains (``principal_return``, with the soil
+models' ``pq_return`` and ``cap_return``). Particular to 3D:
+
+1. **P2G** (kernel ``p2g``): the 27 nodes around a particle, as in 2D (slabs into private grids
+   on the CPU, one atomic launch on CUDA).
+2. **Grid** (kernel ``grid``): the 2D kernel's update plus the **fold** about the symmetry
+   plane (a node ``k`` dx above the plane adds the mass and the reflected momentum of its
+   mirror ghost ``k`` dx below, a node on the plane doubles its own; the ghost's thread does
+   nothing), the wheel's side face (rim or face by the nearer surface, as
+   :meth:`RigidWheel3D.contact <terramech.continuum.wheel3d.RigidWheel3D.contact>`; the
+   per-node forces weighted by the node weight, the node's kind kept), ``v_z = 0`` on the
+   plane and the ghost written as the mirror of its node. With ``reductions="device"``
+   (CUDA's default) the kernels ``contact_sums`` and ``wall_sum`` then add the wheel's
+   contact sums, its angle-binned rim forces and the wall force up on the device (atomic
+   adds into small arrays), and only those come back.
+3. **G2P** (kernel ``g2p``): the principal stretches and directions of ``b = F_e* F_e*^T`` by
+   cyclic **Jacobi rotations** (float64 Givens rotations until the off-diagonal part is below
+   1e-36 of the diagonal, at most 10 sweeps; the reference's LAPACK ``eigh`` to round-off),
+   **warm-started** from the particle's directions of the step before (``Q_b``): ``b``
+   changes by ``dt C`` a step, so two sweeps finish instead of three or four; a rotation
+   whose angle is below 1e-3 takes ``tan`` and ``cos`` from their series (to 1e-17), one
+   whose element is already below the threshold is skipped. Only the directions' order and
+   signs depend on the start, and nothing computed from them does; the rotations keep them
    orthogonal to round-off (``|Q_b^T Q_b - I|`` below 4e-14 after 1360 steps of a wheel run).
-   The return mapping with moduli ``K/J``, ``mu/J``, which is the **2D kernel's
-   own** ``wp.func`` (``pq_return`` of :mod:`terramech.continuum.fast`): the closed-form
-   Drucker-Prager return with apex and tension cut-off, as
-   :mod:`terramech.continuum.constitutive` states it, or the Drucker-Prager/Cap return
-   (``cap_return``, ``constitutive._return_cap`` per particle: the elastic
-   test at the old cap position ``p_a(eps_v^p)``, the candidate surface from the trial state,
-   its Newton with the analytic Jacobian, the other candidates only where it fails; see that
-   module) — the return acts on ``(p*, q*)`` alone, so the 2D and 3D kernels differ only in
-   the principal strains they hand it; ``F_e = Q diag(exp(eps_new - eps)) Q^T F_e*`` and
-   ``sigma = Q diag(sigma_i) Q^T``; the surface each particle's return ended on is kept
-   (:attr:`WarpMPM3D.surface`). On the CPU the particles are dealt to the host threads in
-   chunks of 64, round-robin, as the 2D kernel does (not in the P2G slabs), so that the costly
-   cap returns, which gather under a wheel, are shared; no result depends on the split.
+   Then ``principal_return``, ``F_e = Q diag(exp(eps_new - eps)) Q^T F_e*`` and
+   ``sigma = Q diag(sigma_i) Q^T``; particles are dealt to the host threads in chunks of 64,
+   round-robin, as in 2D.
 
 The particles, the time step, the grid, the node weights and the initial state come from a
 :class:`~terramech.continuum.mpm3d.ReferenceMPM3D`; the two then agree to round-off, and with

@@ -316,3 +316,30 @@ def test_polynomial_transcendentals_match_the_math_module():
     for x in np.concatenate((10.0 ** rng.uniform(-30, 0.3, 300), [2.0, 1.0])):
         for p in (0.2, 0.79, 1.0, 1.3, 3.0):
             assert abs(pow_pos(x, p) - x**p) <= 1e-14 * x**p
+
+
+def test_visit_order_recognises_a_sorted_grid_and_sorts_anything_else():
+    # the order the compiled solver visits points in: the two lexsorts of before, by hand
+    nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
+
+    def by_sorting(t, c):
+        if np.unique(c).size >= np.unique(t).size:
+            return np.lexsort((c, t))  # slip-fastest
+        return np.lexsort((t, c))
+
+    rng = np.random.default_rng(0)
+    for loads, slips in ((20, 1000), (1000, 20), (5, 5), (1, 7), (7, 1), (3, 4), (1, 1)):
+        t = np.repeat(np.arange(loads, dtype=float), slips)
+        c = np.tile(np.arange(slips, dtype=float), loads)
+        shuffle = rng.permutation(t.size)
+        for tt, cc in (
+            (t, c),
+            (np.sort(t), c[np.argsort(t, kind="stable")]),
+            (t[shuffle], c[shuffle]),
+        ):
+            np.testing.assert_array_equal(nb._visit_order(tt, cc), by_sorting(tt, cc))
+        tt, cc = (
+            np.tile(np.arange(loads, dtype=float), slips),
+            np.repeat(np.arange(slips, dtype=float), loads),
+        )
+        np.testing.assert_array_equal(nb._visit_order(tt, cc), by_sorting(tt, cc))

@@ -803,6 +803,29 @@ def node_tables(phi: np.ndarray, jac: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return _tables[key]
 
 
+def _visit_order(target: np.ndarray, coord: np.ndarray) -> np.ndarray:
+    """The order the solver visits the points in: along the finer of the two directions
+    (continuation extrapolates along it), slip-fastest where there are more slips than
+    loads, else load-fastest. A grid already in that order (a load column times a slip
+    row, as ``traction_curve`` flattens it) is recognised in O(P) without the two sorts
+    (they took about a third of a call's time on a 20 x 1000 grid)."""
+    size = target.size
+    if size > 1:
+        d_t = np.diff(target)
+        d_c = np.diff(coord)
+        if np.all((d_t > 0.0) | ((d_t == 0.0) & (d_c > 0.0))):  # by load, then slip
+            loads = 1 + np.count_nonzero(d_t)
+            if size >= loads * loads:  # slips per load >= loads
+                return np.arange(size)
+        if np.all((d_c > 0.0) | ((d_c == 0.0) & (d_t > 0.0))):  # by slip, then load
+            slips = 1 + np.count_nonzero(d_c)
+            if size > slips * slips:  # loads per slip > slips
+                return np.arange(size)
+    if np.unique(coord).size >= np.unique(target).size:
+        return np.lexsort((coord, target))
+    return np.lexsort((target, coord))
+
+
 def solve_all(
     target: np.ndarray,
     u_guess: np.ndarray,
@@ -828,12 +851,7 @@ def solve_all(
     f = np.ascontiguousarray
     target = f(target, dtype=float)
     coord = f(coord, dtype=float)
-    # visit the points along the finer of the two directions (continuation extrapolates
-    # along it): slip-fastest where there are more slips than loads, else load-fastest
-    if np.unique(coord).size >= np.unique(target).size:
-        order = np.lexsort((coord, target))
-    else:
-        order = np.lexsort((target, coord))
+    order = _visit_order(target, coord)
     if parallel:
         # one block (one continuation run) per thread
         run, blocks = solve_parallel, max(1, min(numba.get_num_threads(), target.size))

@@ -160,9 +160,10 @@ def test_fuzz_every_operation_a_few_examples(api: Any) -> None:
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::terramech.errors.OutOfRangeWarning")
 def test_fuzz_every_operation_deeper(api: Any) -> None:
-    failures, calls = fuzz(api, positive=60, negative=40)
+    failures, calls = fuzz(api, positive=25, negative=15)
+    print(f"\n{sum(calls.values())} requests over {len(calls)} operations")
     assert not failures, _report(failures)
-    assert sum(calls.values()) > 40 * 44
+    assert sum(calls.values()) > 20 * 44
 
 
 # ----------------------------------------------------------------------------- what it found

@@ -42,6 +42,7 @@ SHEETS = {
     "/tractor": "Tractor",
     "/tyres": "Tyres",
     "/prediction": "Prediction",
+    "/ballast": "Ballast",
     "/results": "Results",
     "/graphs": "Graphs",
     "/test": "Test",

@@ -23,6 +23,8 @@ PAGES = {
     "/test": "Test",
     "/curve": "Curve",
     "/robot": "Robot",
+    "/ballast": "Ballast",
+    "/jobs": "Jobs",
 }
 
 

@@ -524,10 +524,11 @@ def tractor_ballast(store: Store, req: BallastRequest, limits: Limits) -> dict[s
         "ballast_step", parse_quantity(req.ballast_step, "kg", "ballast_step"), unit="kg", gt=0.0
     )
     limits.check("max_slip_points", int(most / step) + 1, "ballast steps")
+    drawbar = check_range("drawbar", _force(req.drawbar, "drawbar"), unit="N", gt=0.0)
     adv = ballast_advice(
         tr,
         ci,
-        _force(req.drawbar, "drawbar"),
+        float(drawbar),
         band=req.band,
         rear_cone_index=ci_r,
         adjustment_factor=req.adjustment_factor,

@@ -24,6 +24,7 @@ PAGES: tuple[tuple[str, str, str, str], ...] = (
     ("/tractor", "tractor.html", "Tractor", "weights and operating parameters"),
     ("/tyres", "tyres.html", "Tyres", "specify the wheels"),
     ("/prediction", "prediction.html", "Prediction", "run the drawbar performance"),
+    ("/ballast", "ballast.html", "Ballast", "ballast and tyre pressures for a working pull"),
     ("/results", "results.html", "Results", "the computed data; edit and re-run"),
     ("/graphs", "graphs.html", "Graphs", "plot the variables of interest"),
     ("/test", "test.html", "Test", "measured data against the prediction"),
@@ -32,11 +33,21 @@ PAGES: tuple[tuple[str, str, str, str], ...] = (
     ("/compare", "compare.html", "Compare", "several models on one case"),
     ("/identify", "identify.html", "Identify", "soil parameters from your soil tests"),
     ("/calibrate", "calibrate.html", "Calibrate", "fit a model to your measurements"),
-    ("/jobs", "jobs.html", "Jobs", "long work: sweeps and uncertainty bands"),
+    ("/jobs", "jobs.html", "Jobs", "long work: sweeps, uncertainty, simulations"),
 )
 
 
-_PLOT_PAGES = ("graphs", "test", "curve", "robot", "compare", "identify", "calibrate", "jobs")
+_PLOT_PAGES = (
+    "graphs",
+    "test",
+    "curve",
+    "robot",
+    "ballast",
+    "compare",
+    "identify",
+    "calibrate",
+    "jobs",
+)
 
 
 def _robot_example() -> str:
@@ -81,7 +92,8 @@ def ui_router() -> APIRouter:
             context["robot_example"] = _robot_example()
 
         def show(request: Request) -> HTMLResponse:
-            return templates.TemplateResponse(request, template, context)
+            limits = getattr(request.app.state, "limits", None)  # the Jobs page says them
+            return templates.TemplateResponse(request, template, {**context, "limits": limits})
 
         return show
 

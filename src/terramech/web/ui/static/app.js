@@ -226,6 +226,7 @@ function buildForm(form, schema) {
       input = el("select", { name: key }, el("option", { value: "", text: "(default)" }), el("option", { value: "true", text: "yes" }), el("option", { value: "false", text: "no" }));
     } else {
       input = el("input", { name: key, inputmode: d.types.includes("string") && !d.types.includes("number") ? "text" : "decimal", autocomplete: "off" });
+      if (prop.default !== undefined && prop.default !== null) input.placeholder = `default ${fmt(prop.default)}`;  // what a blank field takes
     }
     const nice = key.replace(/_/g, " ");
     const box = el("label", { "data-field": key, class: d.complex ? "wide" : "", title: prop.description || "" },
@@ -871,9 +872,39 @@ const JOB_EXAMPLES = {
     wheel: [{ radius: "0.5m", width: "0.3m" }, { radius: "0.3m", width: "0.15m" }], load: "2kN:6kN:1kN", slip: "0:0.6:0.05" } },
 };
 const ACTIVE = ["queued", "running"];
+/* the simulation form's start: a small wheel on a coarse grid (about 1,500 particles, 1,100 steps) */
+const SIM_EXAMPLE = { material: "norfolk-sandy-loam", load: "500N", slip: 0.2, soil_model: "drucker-prager", beta_policy: "raw", radius: "150mm", width: "200mm",
+  speed: "0.5m/s", dx: "30mm", roll_distance: "0.3m", settle_time: 0.05, load_time: 0.1, speed_time: 0.05 };
+async function simForm(form) {
+  const s = JSON.parse(JSON.stringify(await schemaOf("SimulateJob")));
+  delete s.properties.kind; delete s.properties.bed;
+  s.properties.bed_length = { type: "string", description: "soil bin length [m]; blank: long enough that the roll ends one wheel radius short of the far wall" };
+  s.properties.bed_depth = { type: "string", description: "soil bin depth [m]; blank: 0.5 m (give both or neither)" };
+  s.required = ["load", "slip"];
+  buildForm(form, s);
+  const mats = await cat("materials");
+  const m = $("[name=material]", form);
+  const sel = el("select", { name: "material" }, ...mats.map(([id, text]) => el("option", { value: id, text: `${text} (${id})` })));
+  m.replaceWith(sel);
+  fillForm(form, SIM_EXAMPLE);
+}
+function simBody(form) {
+  const { bed_length, bed_depth, ...f } = readForm(form);
+  const body = { kind: "simulate", ...f };
+  if (bed_length !== undefined || bed_depth !== undefined) {
+    if (bed_length === undefined || bed_depth === undefined) throw { field: bed_length === undefined ? "bed_length" : "bed_depth", message: "give the bed's length and depth, or neither" };
+    body.bed = [bed_length, bed_depth];
+  }
+  return body;
+}
 async function initJobs() {
-  const kind = $("#job-kind"), box = $("#job-json");
-  const fill = () => { box.value = JSON.stringify(JOB_EXAMPLES[kind.value], null, 2); };
+  const kind = $("#job-kind"), box = $("#job-json"), sform = $("#sim-form");
+  await simForm(sform);
+  const fill = () => {
+    const sim = kind.value === "simulate";
+    $("#sim-box").hidden = !sim; $("#job-json-box").hidden = sim;
+    if (!sim) box.value = JSON.stringify(JOB_EXAMPLES[kind.value], null, 2);
+  };
   kind.addEventListener("change", fill); fill();
   let timer = null, run = null;
   $("#download-json").addEventListener("click", () => run && download(`terramech-run-${run.id}.json`, JSON.stringify(run, null, 2), "application/json"));
@@ -910,6 +941,8 @@ async function initJobs() {
     $("#run-title").textContent = `Run ${id}: ${run.kind} (terramech ${run.terramech_version})`;
     const w = $("#run-summary"); w.innerHTML = "";
     const div = $("#plot");
+    $("#run-notes").innerHTML = "";
+    if (run.kind === "simulate") { showSimulation(run, w, div); status(`Opened run ${id}.`); return; }
     if (run.kind === "uncertainty") {
       const b = run.result, q = b.data.net_traction ? "net_traction" : Object.keys(b.data)[0], d = b.data[q];
       const lo = `p${b.percentiles[0]}`.replace(".0", ""), hi = `p${b.percentiles[b.percentiles.length - 1]}`.replace(".0", "");
@@ -936,65 +969,426 @@ async function initJobs() {
     status(`Opened run ${id}.`);
   }
   $("#start-job").addEventListener("click", (ev) => busy(ev.target, async () => {
-    let body; try { body = JSON.parse(box.value); } catch (e) { localError({ field: "job", message: `the job is not valid JSON (${e.message})` }); return; }
+    let body;
+    if (kind.value === "simulate") { try { body = simBody(sform); } catch (e) { localError(e); return; } }
+    else { try { body = JSON.parse(box.value); } catch (e) { localError({ field: "job", message: `the job is not valid JSON (${e.message})` }); return; } }
     const r = await api("POST", "/api/jobs", body);
-    if (!r.ok) { showErrors(r); return; }
+    if (!r.ok) {
+      showErrors(r, kind.value === "simulate" ? sform : document);
+      // the library's words name the field: "radius must be > 0 m", "bed: the bed (0.2 m) is too short"
+      const first = String((r.data && r.data.detail) || "").split(/[\s:=]/)[0];
+      const box2 = kind.value === "simulate" && (first === "bed" ? $("[data-field=bed_length]", sform) : $(`[data-field="${CSS.escape(first)}"]`, sform));
+      if (box2) { box2.classList.add("invalid"); $(".err", box2).textContent = r.data.detail; }
+      return;
+    }
     clearErrors(); status(`Started job ${r.data.id}.`);
     await list();
   }));
   await list();
 }
 
+/* a continuum simulation's run: the steady means, what ran, its warnings, the histories */
+const STEADY_LABELS = { net_traction: "net traction NT", gross_traction: "gross traction T/R", torque: "axle torque T", sinkage: "sinkage", vertical_force: "vertical force",
+  friction_driving: "friction-driving", soil_strength_driving: "soil-strength-driving", contact_motion_resistance: "motion resistance (contact)", contact_length: "contact length",
+  net_traction_ratio: "NT / load" };
+function showSimulation(run, w, div) {
+  const r = run.result, p = r.parameters, inp = run.inputs;
+  w.classList.remove("tall");
+  w.append(table([{ m: `${p.material}, ${p.kind}, beta policy ${r.beta_policy}`, wh: `R ${fmt(p.radius * 1000)} mm, b ${fmt(p.width * 1000)} mm`, l: p.load, s: r.slip,
+    g: `dx ${fmt(p.dx * 1000)} mm, ${p.particles} particles, ${p.steps} steps, ${p.solver}`, st: r.steady_state_reached ? "yes" : "no" }],
+    [["m", "material"], ["wh", "wheel"], ["l", "load", "N"], ["s", "slip", "-"], ["g", "grid"], ["st", "steady state reached"]], { text: ["m", "wh", "g", "st"] }));
+  const rows = Object.entries(r.steady_state).map(([k, v]) => ({ k: STEADY_LABELS[k] || k.replace(/_/g, " "), mean: v.mean, sem: v.sem, u: v.unit }));
+  w.append(table(rows, [["k", "steady state (whole wheel)"], ["mean", "mean"], ["sem", "standard error"], ["u", "unit"]], { text: ["k", "u"] }));
+  (r.warnings || []).forEach((x) => $("#run-notes").append(el("li", { text: `${x.category}: ${x.message}` })));
+  const h = r.history, win = r.window || [null, null];
+  const shade = win[0] === null ? [] : [1, 2, 3].map((i) => ({ type: "rect", xref: "x", yref: `y${i === 1 ? "" : i} domain`, x0: win[0], x1: win[1], y0: 0, y1: 1, fillcolor: "#e6e6e6", line: { width: 0 }, layer: "below" }));
+  const mr = h.normal_backward && h.tangential_backward ? h.normal_backward.map((v, i) => v + h.tangential_backward[i]) : null;
+  const traces = [
+    { x: h.time, y: h.net_traction, name: "net traction", line: { color: PALETTE[0], width: 2 } },
+    ...(h.tangential_forward ? [{ x: h.time, y: h.tangential_forward, name: "friction-driving", line: { color: PALETTE[1], width: 1 } }] : []),
+    ...(h.normal_forward ? [{ x: h.time, y: h.normal_forward, name: "soil-strength-driving", line: { color: PALETTE[2], width: 1 } }] : []),
+    ...(mr ? [{ x: h.time, y: mr, name: "motion resistance (contact)", line: { color: PALETTE[3], width: 1 } }] : []),
+    { x: h.time, y: h.vertical_force, name: "vertical force", xaxis: "x2", yaxis: "y2", line: { color: PALETTE[4], width: 2 } },
+    { x: h.time, y: h.load, name: "load", xaxis: "x2", yaxis: "y2", line: { color: "#333", dash: "dash", width: 1 } },
+    { x: h.time, y: h.sinkage.map((v) => v * 1000), name: "sinkage", xaxis: "x3", yaxis: "y3", line: { color: PALETTE[5], width: 2 } },
+  ].map((t) => ({ mode: "lines", ...t }));
+  Plotly.react(div, traces, { title: { text: `Time histories: ${inp.material}, load ${fmt(p.load)} N, slip ${fmt(r.slip)} (shaded: the averaging window${r.steady_state_reached ? "" : ", NOT steady"})`, font: { size: 15 } },
+    height: 760, margin: { l: 80, r: 20, t: 110, b: 60 }, grid: { rows: 3, columns: 1, pattern: "independent", roworder: "top to bottom" }, shapes: shade,
+    legend: { orientation: "h", x: 0, y: 1.0, yanchor: "bottom" },
+    yaxis: { title: { text: "force [N]" } }, yaxis2: { title: { text: "force [N]" } }, yaxis3: { title: { text: "sinkage [mm]" } },
+    xaxis: { matches: "x3" }, xaxis2: { matches: "x3" }, xaxis3: { title: { text: "time [s]" } } }, { responsive: true, displaylogo: false });
+}
+
 /* ------------------------------------------------------------------ Robot */
+/* list fields of a robot case: typed as "a, b, c" (or "start:stop:step" for a range) */
+const ROBOT_LISTS = { robot: ["axle_positions", "driven_axles"], sweep: ["diameters", "widths", "grouser_heights"] };
+const ROBOT_BOOLS = ["driven_axles"];
+/* the [robot] table's required keys (terramech schema robot) */
+const ROBOT_REQUIRED = ["mass", "axle_positions", "cg_position", "cg_height", "track"];
+function listText(v) {
+  if (!Array.isArray(v)) return v === undefined || v === null ? "" : String(v);
+  return v.map((x) => (typeof x === "boolean" ? (x ? "yes" : "no") : String(x))).join(", ");
+}
+function readList(text, name, bool) {
+  if (!bool && !text.includes(",") && text.split(":").length === 3) return text;  // start:stop:step
+  return text.split(",").map((s) => s.trim()).filter(Boolean).map((s) => {
+    if (!bool) return parseValue(s);
+    if (/^(yes|true)$/i.test(s)) return true;
+    if (/^(no|false)$/i.test(s)) return false;
+    throw { field: name, message: `${name}: '${s}' is not yes or no (one per axle, separated by commas)` };
+  });
+}
+/* a schema of its section: list fields typed as text, some keys left out, required marked */
+async function sectionSchema(name, drop, required) {
+  const s = JSON.parse(JSON.stringify(await schemaOf(name)));
+  for (const k of drop || []) delete s.properties[k];
+  for (const [k, p] of Object.entries(s.properties)) {
+    if (Object.values(ROBOT_LISTS).flat().includes(k)) s.properties[k] = { type: "string", description: p.description + "; a list separated by commas" };
+  }
+  s.required = required || [];
+  return s;
+}
+function readSection(form) {
+  const out = readForm(form);
+  for (const k of ROBOT_LISTS[form.dataset.section] || []) {
+    const input = $(`[name=${k}]`, form);
+    const t = input ? input.value.trim() : "";
+    if (t) out[k] = readList(t, k, ROBOT_BOOLS.includes(k));
+  }
+  return out;
+}
+function fillSection(form, data) {
+  fillForm(form, data || {});
+  for (const k of ROBOT_LISTS[form.dataset.section] || []) {
+    const input = $(`[name=${k}]`, form);
+    if (input) input.value = listText(data ? data[k] : undefined);
+  }
+}
+const BUDGET_UNITS = { required_traction: "N", total_available: "N", margin: "N", wheel_power: "W", motor_power: "W", drivetrain_loss: "W",
+  gradeability: "deg", tip_over_slope: "deg", side_tip_slope: "deg", max_step_height: "m", slope: "deg", speed: "m/s", acceleration: "m/s²",
+  operating_slip: "-", gravity: "m/s²", wheel_loads: "N", wheel_resistance: "N", available_traction: "N", wheel_torque: "N m", wheel_sinkage: "m" };
+const AXLE_KEYS = ["wheel_loads", "wheel_resistance", "available_traction", "wheel_torque", "wheel_sinkage"];
+function budgetRows(b) {
+  return Object.entries(b).filter(([k, v]) => !["case", "components", "notes", ...AXLE_KEYS].includes(k) && (typeof v !== "object" || v === null))
+    .map(([k, v]) => ({ k: k.replace(/_/g, " "), v, u: BUDGET_UNITS[k] || "" }));
+}
 async function initRobot() {
-  const sel = $("#robot-select");
-  const refresh = async (keep) => fillPicker(sel, [["My robots", await mine("robots")]], keep);
-  await refresh();
-  const box = $("#robot-json");
-  const read = () => { try { return JSON.parse(box.value); } catch (e) { throw { field: "robot", message: `the case is not valid JSON (${e.message})` }; } };
+  const forms = { case: $("#case-form"), robot: $("#robot-form"), wheel: $("#wheel-form"), operation: $("#operation-form"), options: $("#options-form"), sweep: $("#sweep-form") };
+  buildForm(forms.robot, await sectionSchema("RobotFields", [], ROBOT_REQUIRED));
+  buildForm(forms.wheel, await sectionSchema("RobotWheel", ["id", "name", "inflation_pressure"]));
+  buildForm(forms.operation, await sectionSchema("Operation"));
+  buildForm(forms.sweep, await sectionSchema("WheelDesignSweepFields", [], ["diameters", "widths"]));
+  const example = JSON.parse($("#robot-example").textContent);
+  const wsel = $("#wheel-select"), tsel = $("#terrain-select"), rsel = $("#robot-select");
+  const wheels = await api("GET", "/api/catalogue/wheels");
+  const catWheels = wheels.ok ? wheels.data : [];
+  const given = {};  // a tyre or soil table of an opened case that is none of the lists' ("given:...")
+  async function pickers() {
+    await fillPicker(wsel, [["Rigid wheel", [["rigid", "a rigid wheel: the fields below"]]],
+      ["Catalogue robot wheels", catWheels.map((w) => ["wheel:" + w.id, `${w.name || w.id} (${w.id})`])],
+      ["My tyres", (await mine("tyres")).map(([id, t]) => ["mytyre:" + id, t])],
+      ["Catalogue tyres", (await cat("tyres")).map(([id, t]) => ["tyre:" + id, t])]], wsel.value);
+    await fillPicker(tsel, [["My soils", (await mine("soils")).map(([id, t]) => ["mysoil:" + id, t])],
+      ["Catalogue soils", (await cat("soils")).map(([id, t]) => ["soil:" + id, `${t} (${id})`])]], tsel.value);
+  }
+  await pickers();
+  await fillPicker(rsel, [["My robots", await mine("robots")]]);
+  const addOption = (sel, value, text) => { if (!$$("option", sel).some((o) => o.value === value)) sel.append(el("option", { value, text })); sel.value = value; };
+  function wheelNote() {
+    const v = wsel.value;
+    const tyre = v.startsWith("mytyre:") || v.startsWith("tyre:") || v.startsWith("given:tyre");
+    forms.wheel.hidden = tyre;
+    const w = catWheels.find((x) => "wheel:" + x.id === v);
+    $$("input", forms.wheel).forEach((i) => (i.placeholder = w && w[i.name] !== undefined && w[i.name] !== null ? `${fmt(w[i.name])} (the catalogue's)` : ""));
+    $("#wheel-note").textContent = tyre ? "A pneumatic tyre (the Flexible-on-soft or -rigid case): its fields are the tyre's, from the Tyres sheet or the catalogue."
+      : w ? `${w.name || w.id}${w.source ? " (" + w.source + ")" : ""}: blank fields keep the catalogue's values; a value typed replaces it.`
+      : "A rigid wheel: radius and width are needed; grousers optional. The number of wheels is the robot's axles x wheels per axle.";
+  }
+  wsel.addEventListener("change", wheelNote);
+  function show(c) {
+    fillForm(forms.case, { title: c.title });
+    fillSection(forms.robot, c.robot);
+    fillSection(forms.operation, c.operation);
+    fillSection(forms.options, c.options);
+    $("#sweep-check").checked = !!c.sweep; fillSection(forms.sweep, c.sweep); forms.sweep.hidden = !c.sweep;
+    const w = c.wheel || {};
+    if (c.tyre) {
+      const keys = Object.keys(c.tyre);
+      if (keys.length === 1 && keys[0] === "id") addOption(wsel, "tyre:" + c.tyre.id, c.tyre.id);
+      else { given.tyre = c.tyre; addOption(wsel, "given:tyre", `the tyre of this case: ${c.tyre.name || c.tyre.size || c.tyre.id || ""}`); }
+      fillSection(forms.wheel, {});
+    } else {
+      wsel.value = w.id ? "wheel:" + w.id : "rigid";
+      const { id, ...fields } = w; fillSection(forms.wheel, fields);
+    }
+    const t = c.terrain || {};
+    if (typeof t.soil === "string") addOption(tsel, "soil:" + t.soil, t.soil);
+    else if (t.soil) { given.soil = t.soil; addOption(tsel, "given:soil", `the soil of this case: ${t.soil.name || t.soil.id || "(no name)"}`); }
+    else if (typeof t.surface === "string") addOption(tsel, "surface:" + t.surface, `rigid surface ${t.surface}`);
+    else if (t.surface) { given.surface = t.surface; addOption(tsel, "given:surface", `the rigid surface of this case: ${t.surface.name || ""}`); }
+    wheelNote(); clearErrors();
+  }
+  async function readCase() {
+    const c = {};
+    const head = readForm(forms.case); if (head.title) c.title = head.title;
+    c.robot = readSection(forms.robot);
+    const v = wsel.value;
+    if (v.startsWith("mytyre:")) {
+      const r = await api("GET", `/api/tyres/${v.slice(7)}`);
+      if (!r.ok) throw { field: "wheel", message: `the saved tyre ${v.slice(7)} could not be read (${r.status})` };
+      c.tyre = r.data.data;
+    } else if (v.startsWith("tyre:")) c.tyre = { id: v.slice(5) };
+    else if (v === "given:tyre") c.tyre = given.tyre;
+    else { c.wheel = readSection(forms.wheel); if (v.startsWith("wheel:")) c.wheel.id = v.slice(6); }
+    const t = tsel.value;
+    if (t.startsWith("mysoil:")) {
+      const r = await api("GET", `/api/soils/${t.slice(7)}`);
+      if (!r.ok) throw { field: "terrain", message: `the saved soil ${t.slice(7)} could not be read (${r.status})` };
+      c.terrain = { soil: r.data.data };
+    } else if (t.startsWith("soil:")) c.terrain = { soil: t.slice(5) };
+    else if (t.startsWith("surface:")) c.terrain = { surface: t.slice(8) };
+    else if (t === "given:soil") c.terrain = { soil: given.soil };
+    else if (t === "given:surface") c.terrain = { surface: given.surface };
+    const op = readSection(forms.operation); if (Object.keys(op).length) c.operation = op;
+    const opt = readSection(forms.options); if (Object.keys(opt).length) c.options = opt;
+    if ($("#sweep-check").checked) c.sweep = readSection(forms.sweep);
+    return c;
+  }
+  $("#sweep-check").addEventListener("change", () => (forms.sweep.hidden = !$("#sweep-check").checked));
+  const start = store.get("robot-case");
+  show(start || example);
+  let current = null;  // the saved robot opened (Save robot replaces it)
+  $("#example-robot").addEventListener("click", () => { current = null; show(example); status("The example case of the robot case format."); });
   $("#load-robot").addEventListener("click", async () => {
-    if (!sel.value) { status("No saved robot yet."); return; }
-    const r = await api("GET", `/api/robots/${sel.value}`);
-    if (r.ok) box.value = JSON.stringify(r.data.data, null, 2); else showErrors(r);
+    if (!rsel.value) { status("No saved robot yet: fill the form and press Save robot."); return; }
+    const r = await api("GET", `/api/robots/${rsel.value}`);
+    if (!r.ok) { showErrors(r); return; }
+    current = r.data; show(r.data.data); status(`Opened robot ${r.data.name || r.data.id}.`);
   });
   $("#save-robot").addEventListener("click", (ev) => busy(ev.target, async () => {
-    let c; try { c = read(); } catch (e) { localError(e); return; }
-    const r = await api("POST", "/api/robots", c);
-    if (!r.ok) { showErrors(r); return; }
-    clearErrors(); status("Saved the robot."); await refresh(r.data.id);
+    let c; try { c = await readCase(); } catch (e) { localError(e); return; }
+    const r = current ? await api("PUT", `/api/robots/${current.id}`, c) : await api("POST", "/api/robots", c);
+    if (!r.ok) { showRobotErrors(r); return; }
+    clearErrors(); current = { id: r.data.id, data: c };
+    await fillPicker(rsel, [["My robots", await mine("robots")]], r.data.id);
+    status(`Saved robot ${c.title || c.robot.name || r.data.id}.`);
   }));
+  /* a 422 next to its field: "robot.robot.mass" (validation) or the library's words,
+     "robot: wheel radius must be > 0 m", "widths in [sweep]: ...", "slope must be < 90 deg" */
+  function showRobotErrors(res) {
+    showErrors(res, document);
+    const data = res.data || {};
+    const place = (section, name, text) => {
+      const root = section && forms[section] ? forms[section] : document;
+      const box = (name && $(`[data-field="${CSS.escape(name)}"]`, root)) || (section && $(`[data-field="${CSS.escape(section)}"]`));
+      if (box) { box.classList.add("invalid"); $(".err", box).textContent = text; }
+    };
+    for (const e of data.errors || []) {
+      const parts = String(e.field || "").split(".").slice(1);  // after the body's "robot"
+      if (parts.length) place(parts.length > 1 ? parts[parts.length - 2] : null, parts[parts.length - 1], e.message);
+    }
+    if (data.errors && data.errors.length) return;
+    const t = String(data.detail || "").replace(/^(saved )?robot[^:]*:\s*/, "");
+    let m;
+    if ((m = /^([a-z_]+) in \[(\w+)\]/.exec(t))) place(m[2], m[1], data.detail);
+    else if ((m = /^(robot|wheel) ([a-z_]+) /.exec(t))) place(m[1], m[2], data.detail);
+    else if ((m = /^([a-z_]+) /.exec(t))) place(null, m[1], data.detail);
+  }
   let last = null;
-  const div = $("#plot");
-  pngButton($("#download-png"), div, "terramech-robot");
+  const div = $("#plot"), sdiv = $("#sweep-plot");
+  pngButton($("#download-png"), div, "terramech-robot-budget");
+  pngButton($("#download-sweep-png"), sdiv, "terramech-robot-wheel-designs");
   $("#download-json").addEventListener("click", () => last && download("terramech-robot-budget.json", JSON.stringify(last, null, 2), "application/json"));
-  $("#run-budget").addEventListener("click", (ev) => busy(ev.target, async () => {
-    let c; try { c = read(); } catch (e) { localError(e); return; }
-    const r = await api("POST", "/api/robot/budget", { robot: c });
-    if (!r.ok) { showErrors(r); return; }
-    clearErrors(); last = r.data; status("Computed the budget.");
-    const b = r.data.budget;
+  $("#download-csv").addEventListener("click", () => {
+    if (!last) return;
+    const b = last.result.budget;
+    const lines = ["quantity,value,unit", ...budgetRows(b).map((r) => `${r.k.replace(/ /g, "_")},${r.v},${r.u}`)];
+    (b.wheel_loads || []).forEach((_, i) => AXLE_KEYS.forEach((k) => b[k] && lines.push(`axle_${i + 1}_${k},${b[k][i]},${BUDGET_UNITS[k]}`)));
+    Object.entries(b.components || {}).forEach(([k, v]) => lines.push(`resistance_${k},${v},N`));
+    download("terramech-robot-budget.csv", lines.join("\n") + "\n", "text/csv");
+  });
+  $("#download-sweep-csv").addEventListener("click", () => {
+    const s = last && last.result.sweep; if (!s) return;
+    const lines = ["diameter [m],width [m],grouser_height [m],gradeability [deg],motor_power [W],margin [N],feasible"];
+    s.diameters.forEach((d, i) => s.widths.forEach((w, j) => s.grouser_heights.forEach((h, k) =>
+      lines.push([d, w, h, s.gradeability[i][j][k], s.motor_power[i][j][k], s.margin[i][j][k], s.feasible[i][j][k]].join(",")))));
+    download("terramech-robot-wheel-designs.csv", lines.join("\n") + "\n", "text/csv");
+  });
+  function showResult(res, inputs) {
+    last = { inputs, result: res };
+    const b = res.budget;
     $("#budget-card").hidden = false;
-    const U = { required_traction: "N", total_available: "N", margin: "N", wheel_power: "W", motor_power: "W", drivetrain_loss: "W",
-      gradeability: "-", tip_over_slope: "deg", side_tip_slope: "deg", max_step_height: "m", slope: "deg", speed: "m/s", operating_slip: "-",
-      wheel_loads: "N", wheel_resistance: "N", available_traction: "N", wheel_torque: "N m", wheel_sinkage: "m", gravity: "m/s²" };
-    const rows = Object.entries(b).filter(([k, v]) => k !== "case" && k !== "components" && k !== "notes" && (typeof v !== "object" || Array.isArray(v)))
-      .map(([k, v]) => ({ k: k.replace(/_/g, " "), v: Array.isArray(v) ? v.map(fmt).join(", ") : fmt(v), u: U[k] || "" }));
+    $("#budget-title").textContent = `Budget: ${res.title || res.robot || "the robot"}`;
     const w = $("#budget"); w.innerHTML = "";
-    w.append(table(rows, [["k", "quantity"], ["v", "value"], ["u", "unit"]], { text: ["k", "v", "u"] }));
-    w.append(el("ul", { class: "hint" }, ...(b.notes || []).map((t) => el("li", { text: t }))));
+    w.append(table(budgetRows(b), [["k", "quantity"], ["v", "value"], ["u", "unit"]], { text: ["k", "u"] }));
+    const aw = $("#wheels"); aw.innerHTML = "";
+    // one row per quantity of a wheel, one column per axle (rear first)
+    const n = (b.wheel_loads || []).length;
+    const axleRows = AXLE_KEYS.filter((k) => b[k]).map((k) => { const r = { k: k.replace(/^wheel_/, "").replace(/_/g, " "), u: BUDGET_UNITS[k] }; b[k].forEach((v, i) => (r["a" + i] = v)); return r; });
+    aw.append(table(axleRows, [["k", "a wheel of each axle"], ...Array.from({ length: n }, (_, i) => ["a" + i, i === 0 ? "axle 1 (rear)" : `axle ${i + 1}`]), ["u", "unit"]], { text: ["k", "u"] }));
+    $("#notes").innerHTML = ""; (b.notes || []).forEach((t) => $("#notes").append(el("li", { text: t })));
     const comp = Object.entries(b.components || {});
-    Plotly.react(div, [{ type: "bar", x: comp.map(([k]) => k), y: comp.map(([, v]) => v), name: "resistance", marker: { color: "#1f6f43" } },
-      { type: "scatter", mode: "lines", x: [comp[0][0], comp[comp.length - 1][0]], y: [b.total_available, b.total_available], name: "available traction", line: { dash: "dash", color: "#b3261e" } }],
-      { title: { text: `Resistance components (sum: required traction ${fmt(b.required_traction)} N) and available traction ${fmt(b.total_available)} N` }, yaxis: { title: { text: "force [N]" } }, margin: { l: 70, r: 20, t: 50, b: 60 }, height: 420, legend: { orientation: "h", x: 0, y: 1.0, yanchor: "bottom" } },
+    Plotly.react(div, [{ type: "bar", x: comp.map(([k]) => k), y: comp.map(([, v]) => v), name: "resistance (sum: required traction)", marker: { color: "#1f6f43" },
+      hovertemplate: "%{x}: %{y:.4g} N<extra></extra>" },
+      { type: "scatter", mode: "lines", x: [comp[0][0], comp[comp.length - 1][0]], y: [b.total_available, b.total_available], name: `available traction ${fmt(b.total_available)} N`, line: { dash: "dash", color: "#b3261e", width: 2 } },
+      { type: "scatter", mode: "lines", x: [comp[0][0], comp[comp.length - 1][0]], y: [b.required_traction, b.required_traction], name: `required traction ${fmt(b.required_traction)} N`, line: { dash: "dot", color: "#333", width: 2 } }],
+      { title: { text: `Resistance components at slope ${fmt(b.slope)} deg, ${fmt(b.speed)} m/s`, font: { size: 16 } }, yaxis: { title: { text: "force [N]" } },
+        xaxis: { title: { text: "resistance component" } }, margin: { l: 70, r: 20, t: 90, b: 60 }, height: 420, legend: { orientation: "h", x: 0, y: 1.0, yanchor: "bottom" } },
       { responsive: true, displaylogo: false });
+    showSweep(res.sweep);
+  }
+  const gsel = $("#grouser-select");
+  function showSweep(s) {
+    $("#sweep-card").hidden = !s;
+    if (!s) { Plotly.purge(sdiv); return; }
+    const mm = (v) => `${fmt(v * 1000)} mm`;
+    const rows = [["designs", `${s.designs} (${s.diameters.length} diameters x ${s.widths.length} widths x ${s.grouser_heights.length} grouser heights)`],
+      ["feasible", `${s.feasible_designs} reach ${fmt(s.target_gradeability)} deg, move at the operating point and are carried by the soil`]];
+    if (s.best) rows.push(["least motor power (feasible)", `D ${mm(s.best.diameter)}, b ${mm(s.best.width)}, grousers ${mm(s.best.grouser_height)}: ${fmt(s.best.motor_power)} W, gradeability ${fmt(s.best.gradeability)} deg`]);
+    else rows.push(["least motor power (feasible)", "no design of the grid is feasible"]);
+    const st = s.steepest;
+    rows.push(["steepest climber", `D ${mm(st.diameter)}, b ${mm(st.width)}, grousers ${mm(st.grouser_height)}: gradeability ${fmt(st.gradeability)} deg, ${fmt(st.motor_power)} W, margin ${fmt(st.margin)} N`]);
+    const w = $("#sweep-summary"); w.innerHTML = "";
+    w.append(table(rows.map(([a, b]) => ({ a, b })), [["a", "wheel design"], ["b", "result"]], { text: ["a", "b"] }));
+    gsel.innerHTML = "";
+    s.grouser_heights.forEach((h, k) => gsel.append(el("option", { value: String(k), text: mm(h) })));
+    const best = s.best ? s.grouser_heights.findIndex((h) => Math.abs(h - s.best.grouser_height) < 1e-12) : 0;
+    gsel.value = String(Math.max(0, best));
+    $("#grouser-box").hidden = s.grouser_heights.length < 2;
+    drawSweep(s);
+  }
+  function drawSweep(s) {
+    const k = Number(gsel.value);
+    // Plotly's z is [row = width][column = diameter]
+    const grid = (a, f) => s.widths.map((_, j) => s.diameters.map((_, i) => f(a[i][j][k], i, j)));
+    const all = grid(s.motor_power, (v) => v);
+    const feas = grid(s.motor_power, (v, i, j) => (s.feasible[i][j][k] ? v : null));
+    const flat = all.flat().filter((v) => v !== null && isFinite(v));
+    const zmin = Math.min(...flat), zmax = Math.max(...flat);
+    const common = { type: "heatmap", x: s.diameters, y: s.widths, colorscale: "Viridis", zmin, zmax, xgap: 1, ygap: 1 };
+    const anyFeasible = feas.flat().some((v) => v !== null);
+    const traces = [
+      { ...common, z: all, opacity: 0.35, showscale: !anyFeasible, name: "infeasible (pale)", colorbar: { title: { text: "motor power [W]", side: "right" } },
+        hovertemplate: "D %{x} m, b %{y} m<br>motor power %{z:.4g} W<extra>infeasible</extra>" },
+    ];
+    if (anyFeasible) traces.push({ ...common, z: feas, showscale: true, name: "feasible", colorbar: { title: { text: "motor power [W]", side: "right" } },
+      hovertemplate: "D %{x} m, b %{y} m<br>motor power %{z:.4g} W<extra>feasible</extra>" });
+    if (s.diameters.length > 1 && s.widths.length > 1)
+      traces.push({ type: "contour", x: s.diameters, y: s.widths, z: grid(s.gradeability, (v) => v), showscale: false, name: `gradeability ${fmt(s.target_gradeability)} deg`,
+        contours: { start: s.target_gradeability, end: s.target_gradeability, size: 1, coloring: "none", showlabels: true }, line: { color: "#d62728", width: 3 },
+        showlegend: true, hoverinfo: "skip" });
+    if (s.best && Math.abs(s.best.grouser_height - s.grouser_heights[k]) < 1e-12)
+      traces.push({ type: "scatter", mode: "markers", x: [s.best.diameter], y: [s.best.width], name: `least power (${fmt(s.best.motor_power)} W)`,
+        marker: { symbol: "star", size: 18, color: "#d62728", line: { color: "#000", width: 1 } } });
+    traces.push({ type: "scatter", mode: "markers", x: [null], y: [null], name: "solid: feasible, pale: not", marker: { symbol: "square", size: 12, color: "#21918c" }, hoverinfo: "skip" });
+    Plotly.react(sdiv, traces, { title: { text: `Wheel design map: motor power over diameter x width, grousers ${fmt(s.grouser_heights[k] * 1000)} mm`, font: { size: 16 } },
+      height: 520, margin: { l: 80, r: 30, t: 60, b: 130 }, xaxis: { title: { text: "wheel diameter [m]" } }, yaxis: { title: { text: "wheel width [m]" } },
+      legend: { orientation: "h", x: 0, y: -0.18, yanchor: "top" } }, { responsive: true, displaylogo: false });
+  }
+  gsel.addEventListener("change", () => last && last.result.sweep && drawSweep(last.result.sweep));
+  $("#run-budget").addEventListener("click", (ev) => busy(ev.target, async () => {
+    let c; try { c = await readCase(); } catch (e) { localError(e); return; }
+    const body = { robot: c };
+    if ($("#save-check").checked) body.save = true;
+    status(c.sweep ? "Computing the budget and the wheel design sweep…" : "Computing the budget…");
+    const r = await api("POST", "/api/robot/budget", body);
+    if (!r.ok) { showRobotErrors(r); return; }
+    clearErrors(); store.set("robot-case", c);
+    showResult(r.data, c);
+    const rid = r.headers.get("X-Run-Id");
+    status(rid ? `Computed and saved as run ${rid}.` : "Computed the budget" + (r.data.sweep ? " and the wheel design sweep." : "."));
+    if (rid) listRuns();
   }));
+  async function listRuns() {
+    const r = await api("GET", "/api/runs");
+    const w = $("#runs"); w.innerHTML = "";
+    if (!r.ok) { showErrors(r); return; }
+    const runs = r.data.filter((x) => x.kind === "robot");
+    if (!runs.length) { w.append(el("p", { class: "hint", text: "No saved robot runs yet (tick 'Save as a run' and compute)." })); return; }
+    w.append(table(runs, [["created_at", "saved"], ["title", "robot"], ["open", ""]], {
+      text: ["created_at", "title"],
+      cell: (run, k) => (k === "open" ? el("td", {}, el("button", { type: "button", class: "secondary", text: "Open", onclick: () => openRun(run.id) }))
+        : k === "title" ? el("td", { class: "text", text: (run.inputs && run.inputs.robot && (run.inputs.robot.title || (run.inputs.robot.robot || {}).name)) || run.id })
+        : k === "created_at" ? el("td", { class: "text", text: run.created_at.slice(0, 19).replace("T", " ") }) : null),
+    }));
+  }
+  async function openRun(id) {
+    const r = await api("GET", `/api/runs/${id}`);
+    if (!r.ok) { showErrors(r); return; }
+    current = null;
+    show(r.data.inputs.robot); showResult(r.data.result, r.data.inputs.robot);
+    status(`Opened run ${id} (terramech ${r.data.terramech_version}).`);
+  }
+  await listRuns();
+}
+
+/* ------------------------------------------------------------------ Ballast */
+async function initBallast() {
+  const form = $("#ballast-form");
+  const sel = $("#tractor-select");
+  await fillPicker(sel, [["My tractors", await mine("tractors")], ["Catalogue", await cat("tractors")]], store.get("tractor"));
+  await tyreSelects(form, ["front_tyre", "rear_tyre"], "(the tractor's)");
+  const last = store.get("ballast-case");
+  if (last) { fillForm(form, last); if (last.band) { $("[name=band_low]").value = last.band[0]; $("[name=band_high]").value = last.band[1]; } }
+  let res = null;
+  $("#download-json").addEventListener("click", () => res && download("terramech-ballast.json", JSON.stringify(res, null, 2), "application/json"));
+  const div = $("#plot");
+  pngButton($("#download-png"), div, "terramech-ballast");
+  $("#run-ballast").addEventListener("click", (ev) => busy(ev.target, async () => {
+    let f; try { f = readForm(form); } catch (e) { localError(e); return; }
+    const { band_low, band_high, ...body } = f;
+    if (band_low !== undefined || band_high !== undefined) body.band = [band_low, band_high];
+    status("Working out the ballast…");
+    const r = await api("POST", "/api/tractor/ballast", body);
+    if (!r.ok) {
+      showErrors(r, form);
+      // the band is two inputs here: its refusal goes next to the first
+      const words = [...((r.data && r.data.errors) || []).map((e) => [e.field, e.message]), [String((r.data && r.data.detail) || "").split(/[\s:=]/)[0], r.data && r.data.detail]];
+      for (const [f, text] of words) if (String(f).startsWith("band")) { const b = $("[data-field=band_low]", form); b.classList.add("invalid"); $(".err", b).textContent = text; }
+      return;
+    }
+    clearErrors(form); store.set("ballast-case", body);
+    res = r.data; showBallast(res);
+    status("Done: " + res.verdict);
+  }));
+  function showBallast(a) {
+    $("#result-card").hidden = false;
+    $("#verdict").textContent = a.verdict;
+    const w = $("#summary"); w.innerHTML = "";
+    w.append(table([{ a: "working drawbar force", b: a.drawbar_force, u: "N" }, { a: "rear slip now (no ballast added)", b: a.slip_now, u: "-" },
+      { a: "target rear-slip band", b: `${fmt(a.band[0])} to ${fmt(a.band[1])}`, u: "-" }, { a: "traction limit as it is", b: a.max_drawbar_force, u: "N" },
+      { a: "shortfall", b: a.shortfall, u: "N" }, { a: "most ballast tried", b: a.max_ballast, u: "kg" }],
+      [["a", "quantity"], ["b", "value"], ["u", "unit"]], { text: ["a", "u"] }));
+    const o = $("#options"); o.innerHTML = "";
+    o.append(table(a.options, [["placement", "ballast placed"], ["ballast", "least ballast into the band", "kg"], ["rear_slip", "rear slip there", "-"],
+      ["front_load", "front axle load", "N"], ["ballast_to_reach", "least ballast to pull at all", "kg"], ["max_drawbar_force", "traction limit with the most ballast", "N"]], { text: ["placement"] }));
+    const p = $("#pressures"); p.innerHTML = "";
+    p.append(table(a.pressures, [["setting", "pressure setting"], ["front", "front", "Pa"], ["rear", "rear", "Pa"], ["rear_slip", "rear slip", "-"], ["front_slip", "front slip", "-"],
+      ["tractive_efficiency", "tractive efficiency", "-"], ["fuel_rate", "fuel", "L/h"], ["speed", "speed", "m/s"], ["max_drawbar_force", "traction limit", "N"]], { text: ["setting"] }));
+    const t = $("#tyre-sets"); t.innerHTML = "";
+    $("#tyre-card").hidden = !(a.tyre_sets && a.tyre_sets.length);
+    if (a.tyre_sets && a.tyre_sets.length)
+      t.append(table(a.tyre_sets, [["tractor", "tyres of"], ["setting", "setting"], ["front_tyre", "front tyre"], ["rear_tyre", "rear tyre"], ["max_drawbar_force", "traction limit", "N"],
+        ["rear_slip", "rear slip at the working force", "-"], ["reaches", "reaches the force"]], { text: ["tractor", "setting", "front_tyre", "rear_tyre"] }));
+    $("#notes").innerHTML = ""; (a.notes || []).forEach((x) => $("#notes").append(el("li", { text: x })));
+    // the traction limit of each way (as it is, each ballast placement, each pressure) against the working force
+    const bars = [["as it is", a.max_drawbar_force], ...a.options.map((x) => [`${x.placement} ballast ${fmt(a.max_ballast)} kg`, x.max_drawbar_force]),
+      ...a.pressures.map((x) => [`pressures: ${x.setting}`, x.max_drawbar_force])];
+    Plotly.react(div, [{ type: "bar", orientation: "h", y: bars.map((b) => b[0]), x: bars.map((b) => b[1]), name: "traction limit", marker: { color: "#1f6f43" },
+      hovertemplate: "%{y}: %{x:.4g} N<extra></extra>" },
+      { type: "scatter", mode: "lines", x: [a.drawbar_force, a.drawbar_force], y: [bars[0][0], bars[bars.length - 1][0]], name: `working drawbar force ${fmt(a.drawbar_force)} N`,
+        line: { color: "#b3261e", dash: "dash", width: 2 } }],
+      { title: { text: "Traction limit of the tractor each way, and the working force", font: { size: 16 } }, height: Math.max(320, 60 + 46 * bars.length),
+        margin: { l: 230, r: 30, t: 90, b: 60 }, xaxis: { title: { text: "drawbar force [N]" }, rangemode: "tozero" }, yaxis: { automargin: true, autorange: "reversed" },
+        legend: { orientation: "h", x: 0, y: 1.0, yanchor: "bottom" } }, { responsive: true, displaylogo: false });
+  }
 }
 
 /* ------------------------------------------------------------------ start */
 document.addEventListener("DOMContentLoaded", () => {
   const page = document.body.dataset.page;
   const lib = $("[data-library]");
-  const init = lib ? () => initLibrary(lib) : { prediction: initPrediction, results: initResults, graphs: initGraphs, test: initTest, curve: initCurve, robot: initRobot,
+  const init = lib ? () => initLibrary(lib) : { prediction: initPrediction, results: initResults, graphs: initGraphs, test: initTest, curve: initCurve, robot: initRobot, ballast: initBallast,
     compare: initCompare, identify: initIdentify, calibrate: initCalibrate, jobs: initJobs }[page];
   Promise.resolve(init ? init() : null)
     .catch((e) => { const fe = $("#form-error"); if (fe) fe.textContent = "Error on this page: " + (e && e.message ? e.message : e); console.error(e); })

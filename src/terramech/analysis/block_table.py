@@ -617,7 +617,9 @@ def block_table(
         ``progress(done, total)`` after each finished condition.
     **options
         Further keywords of :func:`~terramech.continuum.simulate_wheel` (``dx`` [m],
-        ``solver``, ``kind``, ``radius`` [m], ...); the same for every condition.
+        ``solver``, ``kind``, ``radius`` [m], ...); the same for every condition. Each
+        condition rolls 0.8 m unless ``roll_distance`` [m] says otherwise (as
+        ``terramech simulate --block-table``; not steady in general, docs/simulate.md).
 
     Returns
     -------
@@ -639,6 +641,7 @@ def block_table(
     for key in ("load", "slip"):
         if key in options:
             raise ParameterError(f"{key} is set by the conditions, not by an option")
+    options.setdefault("roll_distance", 0.8)  # eight runs: the table's roll, not 2D's 2 m
     conds = tuple((str(lb), float(w), float(s)) for lb, w, s in conditions)
     if not conds:
         raise ParameterError("conditions must not be empty")

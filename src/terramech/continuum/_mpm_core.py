@@ -165,6 +165,10 @@ class _GridMPM(ParticleSums):
     ny: int
     nz: int
 
+    #: The per-particle arrays (:meth:`keep_particles`); 2D adds its out-of-plane ones.
+    PARTICLE_ARRAYS: tuple[str, ...] = ("x", "x0", "vol0", "mass", "v", "C", "Fe", "J")
+    PARTICLE_ARRAYS += ("eps_vp", "eps_qp", "sigma")
+
     # ------------------------------------------------------------------ particle sums
     @property
     def n_particles(self) -> int:
@@ -334,3 +338,89 @@ class _GridMPM(ParticleSums):
         """Advance by ``duration`` [s] (whole steps)."""
         for _ in range(int(np.ceil(duration / self.dt - 1e-9))):
             self.step()
+
+    # ------------------------------------------------------------------ state (checkpoints)
+    #: The scalar parts of :meth:`get_state` (stored as 0-d arrays).
+    STATE_SCALARS: tuple[str, ...] = ("time", "damping", "grid_mass")
+
+    def get_state(self) -> dict[str, Array]:
+        """The whole evolving state, as numpy copies, for a checkpoint.
+
+        Returns
+        -------
+        dict of str to ndarray
+            Every array attribute (the particles' ``x``, ``x0``, ``v``, ``C``, ``Fe``,
+            ``J``, ``eps_vp``, ``eps_qp``, ``sigma``, ``mass``, ``vol0``, in 2D ``fe_zz``
+            and ``sigma_zz``, in 3D the grid's ``nodes`` and ``node_weight``, and the last
+            step's ``wall_force``; SI units as the attributes) and the scalars ``time``
+            [s], ``damping`` [s^-1] and ``grid_mass`` [kg m^-1 in 2D, kg in 3D] as 0-d
+            arrays. The settings (model, box, ``dx``, ``dt``, ...) are the constructor's and
+            the bodies keep their own state.
+
+        Examples
+        --------
+        >>> from terramech.continuum import DruckerPrager, ReferenceMPM
+        >>> soil = DruckerPrager(youngs_modulus=1e6, poisson_ratio=0.3, friction_angle=30.0)
+        >>> a = ReferenceMPM(soil, density=1000.0, box=(0.2, 0.2), dx=0.05, soil_size=(0.2, 0.1))
+        >>> b = ReferenceMPM(soil, density=1000.0, box=(0.2, 0.2), dx=0.05, soil_size=(0.2, 0.1))
+        >>> a.run(0.01)
+        >>> b.set_state(a.get_state())
+        >>> a.step(); b.step()
+        >>> bool(np.array_equal(a.x, b.x)), bool(a.time == b.time)
+        (True, True)
+        """
+        arrays = {k: v for k, v in vars(self).items() if isinstance(v, np.ndarray)}
+        out = {k: np.array(v, copy=True) for k, v in arrays.items()}
+        for k in self.STATE_SCALARS:
+            out[k] = np.array(float(getattr(self, k)))
+        return out
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state returned by :meth:`get_state` of an identically built simulation.
+
+        Parameters
+        ----------
+        state : mapping of str to array_like
+            Exactly the keys of :meth:`get_state`, with the same shapes.
+
+        Raises
+        ------
+        ParameterError
+            Missing or unknown keys, or arrays of another shape (another bed or ``dx``).
+        """
+        mine = {k: v for k, v in vars(self).items() if isinstance(v, np.ndarray)}
+        expected = set(mine) | set(self.STATE_SCALARS)
+        missing, unknown = sorted(expected - set(state)), sorted(set(state) - expected)
+        if missing or unknown:
+            raise ParameterError(
+                f"state does not fit this {type(self).__name__}: missing {missing or 'none'}, "
+                f"unknown {unknown or 'none'}"
+            )
+        arrays = {k: np.asarray(state[k]) for k in mine}
+        bad = [k for k, a in arrays.items() if a.shape != mine[k].shape]
+        if bad:
+            raise ParameterError(
+                f"state arrays have other shapes than this {type(self).__name__}'s (another "
+                "bed, dx or particles per cell?): "
+                + ", ".join(f"{k} {arrays[k].shape} != {mine[k].shape}" for k in bad)
+            )
+        for k, a in arrays.items():
+            setattr(self, k, np.array(a, dtype=mine[k].dtype, copy=True))
+        for k in self.STATE_SCALARS:
+            setattr(self, k, float(np.asarray(state[k])))
+
+    def keep_particles(self, mask: NDArray[np.bool_]) -> None:
+        """Keep only the particles where ``mask`` is True (e.g. to carve a body's cavity).
+
+        Parameters
+        ----------
+        mask : ndarray (n,) of bool
+            Which particles to keep [-].
+        """
+        mask = np.asarray(mask, dtype=bool)
+        if mask.shape != (self.n_particles,):
+            raise ParameterError(
+                f"mask must have one entry per particle ({self.n_particles}), got {mask.shape}"
+            )
+        for name in self.PARTICLE_ARRAYS:
+            setattr(self, name, getattr(self, name)[mask])

@@ -1034,15 +1034,20 @@ NOT_COMPARED = frozenset(
 )
 
 
-def auto_stepper(sim: Any, *, threads: int | None = None, device: str = "cpu") -> Any:
+def auto_stepper(
+    sim: Any, *, threads: int | None = None, device: str = "cpu", warp: Any = None
+) -> Any:
     """A :class:`~terramech.continuum.fast.WarpMPM` of ``sim`` where Warp can run it, else ``sim``.
 
     Parameters
     ----------
-    sim : ReferenceMPM
+    sim : ReferenceMPM or ReferenceMPM3D
         The built simulation (its wheel in ``bodies``).
     threads, device : int or None, str
         As :class:`~terramech.continuum.fast.WarpMPM` takes them.
+    warp : type or None
+        The Warp solver to try (None: :class:`~terramech.continuum.fast.WarpMPM`; 3D:
+        :class:`~terramech.continuum.fast3d.WarpMPM3D`).
 
     Returns
     -------
@@ -1062,6 +1067,6 @@ def auto_stepper(sim: Any, *, threads: int | None = None, device: str = "cpu") -
     if not warp_available():
         return sim
     try:
-        return WarpMPM(sim, threads=threads, device=device)
+        return (warp or WarpMPM)(sim, threads=threads, device=device)
     except ParameterError:
         return sim

@@ -102,7 +102,7 @@ def continuum_rigid_wheel(
     slip_modulus: float = 0.025,
     bed: tuple[float, float] | None = None,
     walls: Literal["slip", "sticky"] = "sticky",
-    roll_distance: float = 0.8,
+    roll_distance: float | None = None,
     window: Literal["auto", "second-half"] = "auto",
     solver: Literal["reference", "warp", "auto"] = "auto",
     threads: int | None = None,
@@ -154,8 +154,10 @@ def continuum_rigid_wheel(
         :func:`~terramech.continuum.wheel.default_bed` (long enough for the roll).
     walls : {"slip", "sticky"}
         The bin's walls and floor [-]: fixed (the default, as the CEL paper) or frictionless.
-    roll_distance : float
-        Distance rolled at constant speed after the ramps [m].
+    roll_distance : float or None
+        Distance rolled at constant speed after the ramps [m]; None takes the simulation's
+        default: 2 m in 2D (:data:`~terramech.continuum.wheel.DEFAULT_ROLL_DISTANCE`, steady
+        on the default case), 0.8 m in 3D (not steady in general).
     window : {"auto", "second-half"}
         The averaging window [-] (2D; the 3D curve always detects its own, ``"auto"``).
     solver : {"reference", "warp", "auto"}
@@ -234,12 +236,13 @@ def continuum_rigid_wheel(
         "slip_modulus": slip_modulus,
         "bed": bed,
         "walls": walls,
-        "roll_distance": roll_distance,
         "solver": solver,
         "threads": threads,
         "device": device,
         "progress": progress,
     }
+    if roll_distance is not None:
+        options["roll_distance"] = roll_distance
     if dimension == 2:
         from terramech.continuum.wheel import wheel_traction_curve
 

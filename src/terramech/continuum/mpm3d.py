@@ -61,7 +61,6 @@ from terramech.continuum.constitutive import (
     ReturnResult,
     return_mapping,
 )
-from terramech.errors import ParameterError
 
 __all__ = ["ReferenceMPM3D", "elastic_update"]
 
@@ -231,22 +230,6 @@ class ReferenceMPM3D(_GridMPM):
             self.Fe[:, a, a] = np.exp(e[:, a])
             self.sigma[:, a, a] = s[:, a]
         self.J = np.exp(e.sum(axis=1))
-
-    def keep_particles(self, mask: NDArray[np.bool_]) -> None:
-        """Keep only the particles where ``mask`` is True (e.g. to carve a body's cavity).
-
-        Parameters
-        ----------
-        mask : ndarray (n,) of bool
-            Which particles to keep [-].
-        """
-        mask = np.asarray(mask, dtype=bool)
-        if mask.shape != (self.n_particles,):
-            raise ParameterError(
-                f"mask must have one entry per particle ({self.n_particles}), got {mask.shape}"
-            )
-        for name in ("x", "x0", "vol0", "mass", "v", "C", "Fe", "J", "eps_vp", "eps_qp", "sigma"):
-            setattr(self, name, getattr(self, name)[mask])
 
     # ------------------------------------------------------------------ stepping
 

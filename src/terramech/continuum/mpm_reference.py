@@ -40,7 +40,6 @@ from terramech.continuum.constitutive import (
     ReturnResult,
     update_stress,
 )
-from terramech.errors import ParameterError
 
 __all__ = ["ReferenceMPM"]
 
@@ -122,6 +121,9 @@ class ReferenceMPM(_GridMPM):
 
     pad: int = field(init=False, default=3)
 
+    #: The per-particle arrays (:meth:`keep_particles`): the core's and the out-of-plane ones.
+    PARTICLE_ARRAYS = (*_GridMPM.PARTICLE_ARRAYS, "fe_zz", "sigma_zz")
+
     def __post_init__(self) -> None:
         self._setup(tuple(self.box), tuple(self.soil_size), dim=2)
         n = self.n_particles
@@ -154,72 +156,3 @@ class ReferenceMPM(_GridMPM):
         self.fe_zz = zz
         self.sigma_zz = res.stress[:, 2]
         return res
-
-    # ------------------------------------------------------------------ state (checkpoints)
-    #: The scalar parts of :meth:`get_state` (stored as 0-d arrays).
-    STATE_SCALARS = ("time", "damping", "grid_mass")
-
-    def get_state(self) -> dict[str, Array]:
-        """The whole evolving state, as numpy copies, for a checkpoint.
-
-        Returns
-        -------
-        dict of str to ndarray
-            Every array attribute (the particles' ``x``, ``x0``, ``v``, ``C``, ``Fe``,
-            ``fe_zz``, ``J``, ``eps_vp``, ``eps_qp``, ``sigma``, ``sigma_zz``, ``mass``,
-            ``vol0`` and the last step's ``wall_force``; SI units as the attributes) and the
-            scalars ``time`` [s], ``damping`` [s^-1] and ``grid_mass`` [kg m^-1] as 0-d
-            arrays. The settings (model, box, ``dx``, ``dt``, ...) are the constructor's and
-            the bodies keep their own state.
-
-        Examples
-        --------
-        >>> from terramech.continuum import DruckerPrager
-        >>> soil = DruckerPrager(youngs_modulus=1e6, poisson_ratio=0.3, friction_angle=30.0)
-        >>> a = ReferenceMPM(soil, density=1000.0, box=(0.2, 0.2), dx=0.05, soil_size=(0.2, 0.1))
-        >>> b = ReferenceMPM(soil, density=1000.0, box=(0.2, 0.2), dx=0.05, soil_size=(0.2, 0.1))
-        >>> a.run(0.01)
-        >>> b.set_state(a.get_state())
-        >>> a.step(); b.step()
-        >>> bool(np.array_equal(a.x, b.x)), bool(a.time == b.time)
-        (True, True)
-        """
-        arrays = {k: v for k, v in vars(self).items() if isinstance(v, np.ndarray)}
-        out = {k: np.array(v, copy=True) for k, v in arrays.items()}
-        for k in self.STATE_SCALARS:
-            out[k] = np.array(float(getattr(self, k)))
-        return out
-
-    def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state returned by :meth:`get_state` of an identically built simulation.
-
-        Parameters
-        ----------
-        state : mapping of str to array_like
-            Exactly the keys of :meth:`get_state`, with the same shapes.
-
-        Raises
-        ------
-        ParameterError
-            Missing or unknown keys, or arrays of another shape (another bed or ``dx``).
-        """
-        mine = {k: v for k, v in vars(self).items() if isinstance(v, np.ndarray)}
-        expected = set(mine) | set(self.STATE_SCALARS)
-        missing, unknown = sorted(expected - set(state)), sorted(set(state) - expected)
-        if missing or unknown:
-            raise ParameterError(
-                f"state does not fit this ReferenceMPM: missing {missing or 'none'}, "
-                f"unknown {unknown or 'none'}"
-            )
-        arrays = {k: np.asarray(state[k]) for k in mine}
-        bad = [k for k, a in arrays.items() if a.shape != mine[k].shape]
-        if bad:
-            raise ParameterError(
-                "state arrays have other shapes than this ReferenceMPM's (another bed, dx or "
-                "particles per cell?): "
-                + ", ".join(f"{k} {arrays[k].shape} != {mine[k].shape}" for k in bad)
-            )
-        for k, a in arrays.items():
-            setattr(self, k, np.array(a, dtype=mine[k].dtype, copy=True))
-        for k in self.STATE_SCALARS:
-            setattr(self, k, float(np.asarray(state[k])))

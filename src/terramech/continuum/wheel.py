@@ -103,7 +103,7 @@ from terramech.continuum.contact import (
     _slip_displacement,
     slip_coefficients,
 )
-from terramech.continuum.fast import WarpMPM
+from terramech.continuum.fast import WarpMPM, check_device
 from terramech.continuum.materials import BetaPolicy, beta_calibration, material_model
 from terramech.continuum.mpm_reference import ReferenceMPM
 from terramech.curve import TractionCurve
@@ -115,6 +115,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_BED_DEPTH",
+    "DEFAULT_ROLL_DISTANCE",
     "FAR_WALL_CLEARANCE",
     "HISTORY_UNITS",
     "VERTICAL_BALANCE_RTOL",
@@ -161,6 +162,7 @@ HISTORY_UNITS: dict[str, str] = {
     "contact_nodes": "-",
     "floor_force": "N",
 }
+_FLOOR = list(HISTORY_UNITS).index("floor_force")
 
 
 def smooth_step(tau: ArrayLike) -> Array:
@@ -359,30 +361,53 @@ class RigidWheel:
         nodes : ndarray (nn, 2)
             Grid node positions [m].
         """
-        dt = sim.dt
-        t = sim.time + dt
-        V, Om = self.speed_at(t), self.angular_speed_at(t)
         r = nodes - self.c
         dist = np.hypot(r[:, 0], r[:, 1])
         cand = np.flatnonzero((gm > 0) & (dist < self.radius) & (dist > 0))
-        rc = r[cand]
-        n = rc / dist[cand, None]
-        vw = np.stack([V + Om * rc[:, 1], self.vy - Om * rc[:, 0]], axis=1)
+        self._project(sim, gm, gv, nodes, cand, r[cand] / dist[cand, None], r[cand])
+
+    def _project(
+        self,
+        sim: Any,
+        gm: Array,
+        gv: Array,
+        nodes: Array,
+        cand: NDArray[np.int_],
+        n: Array,
+        rc: Array,
+        face: NDArray[np.bool_] | None = None,
+    ) -> None:
+        """The Coulomb projection at the candidate nodes and the wheel's step (2D and 3D).
+
+        ``cand`` are the nodes the body reaches, ``n`` their outward normals (nodes, d),
+        ``rc`` their in-plane offsets from the axle [m] (nodes, 2) and ``face`` (3D) which
+        of them lie on the side face; the grid velocities ``gv`` are projected in place.
+        """
+        dt = sim.dt
+        t = sim.time + dt
+        V, Om = self.speed_at(t), self.angular_speed_at(t)
+        vw = np.zeros((cand.size, nodes.shape[1]))  # rigid-body velocity, no z part
+        vw[:, 0], vw[:, 1] = V + Om * rc[:, 1], self.vy - Om * rc[:, 0]
         vr = gv[cand] - vw
         vn = np.einsum("ij,ij->i", vr, n)
         hit = vn < 0
-        idx, rc, n, vr, vn = cand[hit], rc[hit], n[hit], vr[hit], vn[hit]
+        idx, rc, n, vr, vn, vw = cand[hit], rc[hit], n[hit], vr[hit], vn[hit], vw[hit]
+        face = None if face is None else face[hit]
         vt = vr - vn[:, None] * n
-        vt_norm = np.hypot(vt[:, 0], vt[:, 1])
-        mu = self.node_friction(rc)
+        if vt.shape[1] == 2:
+            vt_norm = np.hypot(vt[:, 0], vt[:, 1])
+        else:
+            vt_norm = np.sqrt(np.einsum("ij,ij->i", vt, vt))
+        mu = self._friction(rc, face)
         with np.errstate(divide="ignore", invalid="ignore"):
             keep = np.where(vt_norm > 0, np.maximum(0.0, 1.0 - mu * -vn / vt_norm), 0.0)
         vt_new = vt * keep[:, None]
-        gv[idx] = vw[hit] + vt_new
-        m = gm[idx]
+        gv[idx] = vw + vt_new
+        weight = getattr(sim, "node_weight", None)  # 3D: 1/2 on the symmetry plane
+        m = gm[idx] if weight is None else gm[idx] * weight[idx]
         fn = (m * vn / dt)[:, None] * n  # force of the soil on the wheel, normal part
         ft = -(m / dt)[:, None] * (vt_new - vt)  # tangential (friction) part
-        self.advance(t, dt, sim.damping, nodes[idx], fn, ft)
+        self.advance(t, dt, sim.damping, nodes[idx], fn, ft, face)
 
     @property
     def travelled_angle(self) -> float:
@@ -449,13 +474,37 @@ class RigidWheel:
             b,
         ]
 
+    def _friction(self, r: Array, face: NDArray[np.bool_] | None = None) -> float | Array:
+        """Friction coefficient of each contact node [-] (:meth:`node_friction`; 3D adds the
+        side face's)."""
+        return self.node_friction(r)
+
+    #: 2 (plane strain, per metre) or 3 (the half wheel of :mod:`~terramech.continuum.wheel3d`).
+    DIMENSION: ClassVar[int] = 2
+    #: The history's columns (:meth:`history`).
+    HISTORY: ClassVar[dict[str, str]] = HISTORY_UNITS
+
+    @property
+    def _scale(self) -> tuple[float, float]:
+        """Solver forces to the history's (2D: per metre times the width [m]; 3D: 1) and the
+        share of the load and mass the simulated body carries (3D: the half wheel's 1/2)."""
+        return (float(self.width), 1.0) if self.DIMENSION == 2 else (1.0, 0.5)
+
     def advance(
-        self, t: float, dt: float, damping: float, position: Array, fn: Array, ft: Array
+        self,
+        t: float,
+        dt: float,
+        damping: float,
+        position: Array,
+        fn: Array,
+        ft: Array,
+        face: NDArray[np.bool_] | None = None,
     ) -> None:
         """Sum the per-node contact forces and advance the wheel to time ``t`` (one step).
 
-        The second half of :meth:`contact`, shared with
-        :class:`~terramech.continuum.fast.WarpMPM`, whose kernel does the projection.
+        The second half of :meth:`contact`, shared with the Warp solvers
+        (:class:`~terramech.continuum.fast.WarpMPM`,
+        :class:`~terramech.continuum.fast3d.WarpMPM3D`), whose kernels do the projection.
 
         Parameters
         ----------
@@ -465,44 +514,55 @@ class RigidWheel:
             Step length [s].
         damping : float
             The simulation's global damping rate in this step [s^-1].
-        position : ndarray (k, 2)
+        position : ndarray (k, d)
             Positions of the contact nodes [m], in flat node order.
-        fn, ft : ndarray (k, 2)
-            Normal and tangential forces of the soil on the wheel at those nodes [N m^-1].
+        fn, ft : ndarray (k, d)
+            Normal and tangential forces of the soil on the wheel at those nodes (2D: per
+            metre [N m^-1]; 3D: the half wheel's [N]).
+        face : ndarray (k,) of bool or None
+            3D: which of them are side-face nodes (None: none).
         """
         V, Om = self.speed_at(t), self.angular_speed_at(t)
-        rc = position - self.c
-        mu = self.node_friction(rc)  # before the entry angle and travel move on
+        face = np.zeros(len(position), bool) if face is None else np.asarray(face, bool)
+        rc = position[:, :2] - self.c
+        mu = self._friction(rc, face)  # before the entry angle and travel move on
         f = fn + ft
         F = f.sum(axis=0)
         torque = float(np.sum(rc[:, 0] * f[:, 1] - rc[:, 1] * f[:, 0]))
-        b = self.width
-        # the wheel: prescribed x, free y (symplectic Euler)
-        W = self.load_at(t)
+        b, share = self._scale
+        # the wheel: prescribed x, free y (symplectic Euler), its share of load and mass
+        W = self.load_at(t) * share
         assert self.mass is not None
-        self.vy += dt * (F[1] - W / b) / (self.mass / b)
+        self.vy += dt * (F[1] - W / b) / (self.mass * share / b)
         if damping > 0:  # dynamic relaxation acts on every degree of freedom
             self.vy *= math.exp(-damping * dt)
         self.c = self.c + dt * np.array([V, self.vy])
         self.rotation += dt * Om
         self.travel += dt * V
-        xs = position[:, 0]
+        rim = ~face
+        xs = position[rim, 0]
         length = float(xs.max() - xs.min()) if xs.size else 0.0
         angle = np.arctan2(rc[:, 0], -rc[:, 1])  # 0 under the axle, > 0 ahead
-        self.entry_angle = float(angle.max()) if angle.size else NO_ENTRY
+        self.entry_angle = float(angle[rim].max()) if np.any(rim) else NO_ENTRY
+        fnb, ftb = fn * b, ft * b
         self.nodes = {
             "angle": angle,
             "position": position,
-            "normal": fn * b,
-            "tangential": ft * b,
+            "normal": fnb,
+            "tangential": ftb,
             "friction": np.full(angle.shape, mu) if np.isscalar(mu) else np.asarray(mu, float),
         }
-        self._bin(t, rc, angle, fn * b, ft * b)
+        if self.DIMENSION == 3:  # 1 for the side face's nodes, 0 for the rim's
+            self.nodes["face"] = face.astype(float)
+        self._bin(t, rc[rim], angle[rim], fnb[rim, :2], ftb[rim, :2])
         # the horizontal contributions split by sign (normal: row 0, tangential: row 1)
         fx = np.stack((fn[:, 0], ft[:, 0]))
         x_pos = np.maximum(fx, 0.0).sum(axis=1)
         x_neg = np.minimum(fx, 0.0).sum(axis=1)
-        fn_sum, ft_sum = fn.sum(axis=0), ft.sum(axis=0)
+        if self.DIMENSION == 2:
+            fn_sum, ft_sum = fn.sum(axis=0), ft.sum(axis=0)
+        else:  # column by column: the 3D records' summation order
+            fn_sum, ft_sum = (np.array([a[:, i].sum() for i in range(3)]) for a in (fn, ft))
         self._rows.append(
             [
                 t,
@@ -529,6 +589,8 @@ class RigidWheel:
                 float("nan"),  # floor force: filled in after the walls (see record_walls)
             ]
         )
+        if self.DIMENSION == 3:  # the side face: normal_z, tangential_z, its x friction, nodes
+            self._rows[-1] += [fn_sum[2], ft_sum[2], ft[face, 0].sum(), face.sum()]
 
     def _bin(self, t: float, rc: Array, angle: Array, fn: Array, ft: Array) -> None:
         """Add this step's per-node forces [N], binned by angle, to the open block."""
@@ -616,27 +678,27 @@ class RigidWheel:
             steps=int(steps),
         )
 
-    def record_walls(self, sim: ReferenceMPM | WarpMPM) -> None:
-        """Store the floor's vertical reaction of the last step (whole wheel width) [N].
+    def record_walls(self, sim: Any) -> None:
+        """Store the floor's vertical reaction of the last step (2D: whole wheel width) [N].
 
         Parameters
         ----------
-        sim : ReferenceMPM or WarpMPM
-            The simulation after its step (its ``wall_force`` [N m^-1]).
+        sim : ReferenceMPM, WarpMPM, ReferenceMPM3D or WarpMPM3D
+            The simulation after its step (its ``wall_force``: 2D [N m^-1], 3D [N]).
         """
         if self._rows:
-            self._rows[-1][-1] = float(sim.wall_force[1]) * self.width
+            self._rows[-1][_FLOOR] = float(sim.wall_force[1]) * self._scale[0]
 
     def history(self) -> dict[str, Array]:
-        """Per-step time histories, whole-wheel values; units in ``HISTORY_UNITS``.
+        """Per-step time histories; units in :attr:`HISTORY` (2D :data:`HISTORY_UNITS`).
 
         Returns
         -------
         dict of str to ndarray
-            One array per :data:`HISTORY_UNITS` key, one entry per step.
+            One array per :attr:`HISTORY` key, one entry per step.
         """
-        data = np.array(self._rows, dtype=float).reshape(-1, len(HISTORY_UNITS))
-        return {k: data[:, i] for i, k in enumerate(HISTORY_UNITS)}
+        data = np.array(self._rows, dtype=float).reshape(-1, len(self.HISTORY))
+        return {k: data[:, i] for i, k in enumerate(self.HISTORY)}
 
 
 def batch_mean(values: ArrayLike, batches: int = 10) -> tuple[float, float]:
@@ -1309,6 +1371,12 @@ class WheelRun:
 FAR_WALL_CLEARANCE = 1.0
 #: Depth of the default soil bin [m] (the CEL paper's and the feasibility note's 0.5 m).
 DEFAULT_BED_DEPTH = 0.5
+#: The default roll of :func:`simulate_wheel` [m], the same as ``terramech simulate``'s:
+#: on Block's wheel (5.8 kN, slip 0.23, Norfolk sandy loam, Drucker-Prager, calibrated
+#: beta, sticky walls, dx 20 mm, 0.15 m/s) net traction settles after about 1.0 m of roll
+#: and the steady-state test passes from 1.2 m on; 2 m leaves a window of about 1 m
+#: (measured 2026-12-23, docs/simulate.md; on a 0.8 m roll net traction still rose by 290 N).
+DEFAULT_ROLL_DISTANCE = 2.0
 
 
 class FarWallWarning(UserWarning):
@@ -1349,7 +1417,9 @@ def default_bed(
 
     Examples
     --------
-    >>> default_bed(0.686, 0.8, ramp_distance=0.15 * 0.2 / 2)  # Block's wheel, the defaults
+    >>> default_bed(0.686, 2.0, ramp_distance=0.15 * 0.2 / 2)  # Block's wheel, the defaults
+    (3.4, 0.5)
+    >>> default_bed(0.686, 0.8, ramp_distance=0.15 * 0.2 / 2)  # 3D's and Table 2's roll
     (2.2, 0.5)
     """
     r = float(check_range("radius", radius, unit="m", gt=0.0))
@@ -1414,7 +1484,7 @@ def _start_position(
             "and biases the means (Block's wheel at 5.8 kN: net traction doubled as the axle "
             f"came from 0.5 m to 0.3 m of the wall); {fix}",
             FarWallWarning,
-            stacklevel=3,
+            stacklevel=4,
         )
     return x0
 
@@ -1458,7 +1528,7 @@ def simulate_wheel(
     dx: float = 0.02,
     bed: tuple[float, float] | None = None,
     headroom: float = 0.2,
-    roll_distance: float = 0.8,
+    roll_distance: float = DEFAULT_ROLL_DISTANCE,
     start: float | None = None,
     settle_time: float = 0.15,
     load_time: float = 0.5,
@@ -1511,11 +1581,13 @@ def simulate_wheel(
     bed : tuple of float or None
         Soil bin length and depth [m]; None takes :func:`default_bed`: 0.5 m deep and long
         enough that the axle ends the roll :data:`FAR_WALL_CLEARANCE` radii (one R) short of
-        the far wall, rounded up to 0.1 m (2.2 m for the defaults).
+        the far wall, rounded up to 0.1 m (3.4 m for the defaults, 2.2 m for a 0.8 m roll).
     headroom : float
         Empty grid above the soil surface [m] (room for the bulldozed soil).
     roll_distance : float
-        Distance rolled at constant speed after the ramps [m].
+        Distance rolled at constant speed after the ramps [m]; the default
+        :data:`DEFAULT_ROLL_DISTANCE` (2 m, as ``terramech simulate``) is long enough for
+        the default case to reach a steady state (0.8 m was not: net traction still rose).
     start : float or None
         Initial x of the wheel centre from the bin's left wall [m]; None takes R. The roll
         must end at least R/4 short of the far wall (else :class:`ParameterError`), and
@@ -1596,68 +1668,74 @@ def simulate_wheel(
     >>> sorted(run.steady_state())[:3], run.history["time"].size > 100
     (['angular_speed', 'contact_length', 'contact_nodes'], True)
     """
-    call = dict(locals())  # this call's arguments (no other local exists yet)
+    return _simulate(dict(locals()))  # this call's arguments (no other local exists yet)
+
+
+def _simulate(call: dict[str, Any], *, three_d: bool = False) -> WheelRun:
+    """The run of :func:`simulate_wheel` and ``simulate_wheel_3d`` (``call``: its arguments)."""
     from terramech.continuum import checkpoint as _ck
 
-    for key in _ck.NOT_COMPARED:  # keep what changes the result: compared on restart
-        call.pop(key, None)
+    c = call
+    radius, width, speed, roll, dx = (
+        c[k] for k in ("radius", "width", "speed", "roll_distance", "dx")
+    )
+    ramp = speed * c["speed_time"] / 2.0
     L, H = _check_bed(
-        bed,
-        roll_distance=roll_distance,
-        headroom=headroom,
+        c["bed"],
+        roll_distance=roll,
+        headroom=c["headroom"],
         speed=speed,
         radius=radius,
-        start=start,
-        ramp_distance=speed * speed_time / 2.0,
+        start=c["start"],
+        ramp_distance=ramp,
     )
-    model, rec = _bed_model(material, kind, beta_policy, dx=dx, walls=walls)
-    mu = float(rec["rim_friction"] if friction is None else friction)
-    k0_ = float(rec["k0"]) if k0 is None else k0
-    sim = ReferenceMPM(
-        model,
-        density=float(rec["density"]),
-        box=(L, H + headroom),
-        dx=dx,
-        soil_size=(L, H),
-        particles_per_cell=particles_per_cell,
-        walls=walls,
-        k0=k0_,
-        cfl=cfl,
+    if three_d:
+        check_range("side_margin", c["side_margin"], unit="m", gt=0.0)
+        check_range("width", width, unit="m", gt=0.0)
+    kind, walls = c["kind"], c["walls"]
+    model, rec = _bed_model(
+        c["material"], kind, c["beta_policy"], dx=dx, walls=walls, three_d=three_d
     )
-    x0 = _start_position(L, radius, start, speed * speed_time / 2.0, roll_distance)
-    surface = sim.lo + H
-    wheel = RigidWheel(
-        radius=radius,
-        width=width,
-        load=load,
-        slip=slip,
-        speed=speed,
-        friction=mu,
-        center=(sim.lo + x0, surface + radius),
-        surface=surface,
-        mass=mass,
-        settle_time=settle_time,
-        load_time=load_time,
-        hold_time=hold_time,
-        speed_time=speed_time,
-        friction_law=friction_law,
-        slip_modulus=slip_modulus,
-    )
-    sim.bodies.append(wheel)
-    t_end = wheel.roll_start + roll_distance / speed
-    n_steps = int(np.ceil(t_end / sim.dt - 1e-9))
-    t_move = settle_time + load_time + hold_time
-    stepper: ReferenceMPM | WarpMPM
-    if solver == "reference":
-        stepper = sim
-    elif solver == "warp":
-        stepper = WarpMPM(sim, threads=threads, device=device)
-    elif solver == "auto":
-        stepper = _ck.auto_stepper(sim, threads=threads, device=device)
-        solver = "warp" if isinstance(stepper, WarpMPM) else "reference"
+    mu = float(rec["rim_friction"] if c["friction"] is None else c["friction"])
+    k0_ = float(rec["k0"]) if c["k0"] is None else c["k0"]
+    ppc, box = c["particles_per_cell"], (L, H + c["headroom"])
+    soil = {"density": float(rec["density"]), "dx": dx, "particles_per_cell": ppc}
+    soil |= {"walls": walls, "k0": k0_, "cfl": c["cfl"]}
+    sim: Any
+    if three_d:
+        from terramech.continuum.mpm3d import ReferenceMPM3D
+        from terramech.continuum.wheel3d import RigidWheel3D
+
+        Z = 0.5 * width + c["side_margin"]
+        sim = ReferenceMPM3D(model, box=(*box, Z), soil_size=(L, H, Z), **soil)
     else:
+        sim = ReferenceMPM(model, box=box, soil_size=(L, H), **soil)
+    x0 = _start_position(L, radius, c["start"], ramp, roll)
+    surface = sim.lo + H
+    keys = "radius width load slip speed mass settle_time load_time hold_time speed_time"
+    given: dict[str, Any] = {k: c[k] for k in (*keys.split(), "friction_law", "slip_modulus")}
+    given |= {"friction": mu, "surface": surface, "center": (sim.lo + x0, surface + radius)}
+    wheel = RigidWheel3D(**given, plane=sim.lo) if three_d else RigidWheel(**given)
+    sim.bodies.append(wheel)
+    t_end = wheel.roll_start + roll / speed
+    n_steps = int(np.ceil(t_end / sim.dt - 1e-9))
+    t_move = wheel.settle_time + wheel.load_time + wheel.hold_time
+    solver, threads, device = c["solver"], c["threads"], c["device"]
+    if solver not in ("reference", "warp", "auto"):
         raise ParameterError(f"solver must be 'reference', 'warp' or 'auto', got {solver!r}")
-    call.update(
+    stepper: Any = sim
+    if solver != "reference":
+        warp: Any = WarpMPM
+        if three_d:
+            from terramech.continuum.fast3d import WarpMPM3D as warp
+        if solver == "warp":
+            check_device(device)  # a device this machine lacks is an error, not the reference
+            stepper = warp(sim, threads=threads, device=device)
+        else:
+            stepper = _ck.auto_stepper(sim, threads=threads, device=device, warp=warp)
+        solver = "reference" if stepper is sim else "warp"
+    compared = {k: v for k, v in call.items() if k not in _ck.NOT_COMPARED}
+    compared.update(
         material=_ck.material_parameters(rec),
         friction=mu,
         k0=k0_,
@@ -1669,6 +1747,8 @@ def simulate_wheel(
         particles=sim.n_particles,
         steps=n_steps,
     )
+    snapshots = c.get("snapshots")
+    roll_half = wheel.roll_start + 0.5 * (t_end - wheel.roll_start)
     try:
         _ck.run_steps(
             stepper,
@@ -1676,59 +1756,42 @@ def simulate_wheel(
             n_steps=n_steps,
             t_end=t_end,
             t_move=t_move,
-            load_damping=load_damping,
-            parameters=call,
+            load_damping=c["load_damping"],
+            parameters=compared,
             solver=solver,
             info={"threads": getattr(stepper, "threads", 1), "device": device},
-            progress=progress,
-            checkpoint=checkpoint,
-            checkpoint_every=checkpoint_every,
-            restart=restart,
+            progress=c["progress"],
+            checkpoint=c.get("checkpoint"),
+            checkpoint_every=c.get("checkpoint_every"),
+            restart=c.get("restart"),
             snapshots=snapshots,
-            snapshot_times=_ck.snapshot_schedule(
-                snapshot_every,
-                t_end=t_end,
-                defaults=[t_move, wheel.roll_start + 0.5 * (t_end - wheel.roll_start), t_end],
-            )
-            if snapshots is not None
-            else (),
+            snapshot_times=()
+            if snapshots is None
+            else _ck.snapshot_schedule(
+                c["snapshot_every"], t_end=t_end, defaults=[t_move, roll_half, t_end]
+            ),
             bed=(L, H),
-            spacing=dx / particles_per_cell,
+            spacing=dx / ppc,
         )
     finally:
-        if isinstance(stepper, WarpMPM):
+        if stepper is not sim:
             stepper.close()
-    half = wheel.roll_start + 0.5 * (t_end - wheel.roll_start)
-    params = {
-        "material": rec.get("id", "custom"),
-        "kind": kind,
-        "beta_policy": beta_policy,
-        "friction_angle": float(model.friction_angle),
-        "rim_friction": mu,
-        "friction_law": friction_law,
-        "slip_modulus": slip_modulus,
-        "k0": k0_,
-        "radius": radius,
-        "width": width,
-        "load": load,
-        "slip": slip,
-        "speed": speed,
-        "dx": dx,
-        "dt": sim.dt,
-        "bed": [L, H],
-        "headroom": headroom,
-        "roll_distance": roll_distance,
-        "start": x0,
-        "schedule": [settle_time, load_time, hold_time, speed_time],
-        "wheel_mass": wheel.mass,
-        "particles_per_cell": particles_per_cell,
-        "load_damping": load_damping,
-        "walls": walls,
-        "solver": solver,
-        "particles": sim.n_particles,
-        "steps": n_steps,
-    }
-    return WheelRun(wheel.history(), wheel.roll_start, (half, t_end), params, wheel, stepper)
+    params: dict[str, Any] = {"dimension": 3} if three_d else {}
+    params |= {"material": rec.get("id", "custom"), "kind": kind, "beta_policy": c["beta_policy"]}
+    params |= {"friction_angle": float(model.friction_angle), "rim_friction": mu}
+    params |= {k: c[k] for k in ("friction_law", "slip_modulus")} | {"k0": k0_}
+    params |= {k: c[k] for k in ("radius", "width", "load", "slip", "speed", "dx")}
+    params |= {"dt": sim.dt, "bed": [L, H]}
+    if three_d:
+        params |= {"side_margin": c["side_margin"], "domain_width": Z}
+    params |= {"headroom": c["headroom"], "roll_distance": roll, "start": x0}
+    params["schedule"] = [c[k] for k in ("settle_time", "load_time", "hold_time", "speed_time")]
+    params |= {"wheel_mass": wheel.mass, "particles_per_cell": ppc}
+    params |= {k: c[k] for k in ("load_damping", "walls")} | {"solver": solver}
+    params |= {"particles": sim.n_particles, "steps": n_steps}
+    if three_d:
+        params["forces"] = "half wheel"
+    return WheelRun(wheel.history(), wheel.roll_start, (roll_half, t_end), params, wheel, stepper)
 
 
 def wheel_traction_curve(
@@ -1774,32 +1837,65 @@ def wheel_traction_curve(
         for v in s
     ]
     stats = [r.steady_state(window) for r in runs]
+    extras = {
+        "steady_start": np.array([st.window[0] for st in stats]),
+        "steady_reached": np.array([float(st.reached) for st in stats]),
+        "net_traction_drift": np.array([st.drift for st in stats]),
+    }
+    missed = [float(v) for v, st in zip(s, stats, strict=True) if not st.reached]
+    p = runs[0].parameters
+    notes = (
+        "2D plane strain: forces are per metre of the MPM times the wheel width",
+        f"2D beta policy: {beta_policy} (beta = {p['friction_angle']:.2f} deg)",
+        (
+            "pure Coulomb rim contact: net traction depends little on slip once the rim "
+            "slides over the whole contact"
+            if p["friction_law"] == "coulomb"
+            else f"regularised rim friction, slip modulus K_j = {p['slip_modulus']:g} m"
+        ),
+        *([f"no steady state reached at slips {missed} (window {window})"] if missed else []),
+    )
+    return _curve("continuum-2d", s, load, runs, stats, 1.0, extras, notes)
+
+
+def _curve(
+    model: str,
+    s: Array,
+    load: float,
+    runs: Sequence[WheelRun],
+    stats: Sequence[SteadyState],
+    factor: float,
+    more: dict[str, Array],
+    notes: tuple[str, ...],
+) -> TractionCurve:
+    """The :class:`~terramech.TractionCurve` of wheel runs at slips ``s`` [-] (2D and 3D).
+
+    The steady-state means ``stats`` times ``factor`` (3D: 2, the whole wheel from the
+    simulated half; sinkage and contact length as they are), the common ``extras`` and
+    ``more`` of them.
+    """
 
     def col(name: str, which: int = 0) -> Array:
         return np.array([st[name][which] for st in stats])
 
     R = float(runs[0].parameters["radius"])
-    nt, torque = col("net_traction"), col("torque")
+    nt, torque = factor * col("net_traction"), factor * col("torque")
     gt = torque / R
     extras = {
-        "net_traction_sem": col("net_traction", 1),
-        "torque_sem": col("torque", 1),
+        "net_traction_sem": factor * col("net_traction", 1),
+        "torque_sem": factor * col("torque", 1),
         "sinkage_sem": col("sinkage", 1),
-        "vertical_force": col("vertical_force"),
-        "friction_driving": col("tangential_forward"),
-        "soil_strength_driving": col("normal_forward"),
-        "contact_motion_resistance": -(col("normal_backward") + col("tangential_backward")),
-        "steady_start": np.array([st.window[0] for st in stats]),
-        "steady_reached": np.array([float(st.reached) for st in stats]),
-        "net_traction_drift": np.array([st.drift for st in stats]),
-    }
+        "vertical_force": factor * col("vertical_force"),
+        "friction_driving": factor * col("tangential_forward"),
+        "soil_strength_driving": factor * col("normal_forward"),
+        "contact_motion_resistance": -factor
+        * (col("normal_backward") + col("tangential_backward")),
+    } | more
     units = {"sinkage_sem": "m", "torque_sem": "N m", "steady_start": "s", "steady_reached": "-"}
-    missed = [float(v) for v, st in zip(s, stats, strict=True) if not st.reached]
-    unsteady = [f"no steady state reached at slips {missed} (window {window})"] if missed else []
     p = dict(runs[0].parameters)
     p.pop("slip")
     return TractionCurve(
-        model="continuum-2d",
+        model=model,
         slip=s,
         load=np.full_like(s, load),
         sinkage=col("sinkage"),
@@ -1814,15 +1910,5 @@ def wheel_traction_curve(
         parameters={"options": p},
         extras=extras,
         extra_units={k: units.get(k, "N") for k in extras},
-        notes=(
-            "2D plane strain: forces are per metre of the MPM times the wheel width",
-            f"2D beta policy: {beta_policy} (beta = {p['friction_angle']:.2f} deg)",
-            (
-                "pure Coulomb rim contact: net traction depends little on slip once the rim "
-                "slides over the whole contact"
-                if p["friction_law"] == "coulomb"
-                else f"regularised rim friction, slip modulus K_j = {p['slip_modulus']:g} m"
-            ),
-            *unsteady,
-        ),
+        notes=notes,
     )

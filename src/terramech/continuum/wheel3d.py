@@ -67,30 +67,25 @@ normal force, ``< 0``: the soil beside the wheel pushes it towards the plane),
 
 from __future__ import annotations
 
-import contextlib
-import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Any, Literal, cast
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from terramech._validation import check_range
-from terramech.continuum.contact import NO_ENTRY
-from terramech.continuum.mpm3d import ReferenceMPM3D
 from terramech.continuum.wheel import (
     HISTORY_UNITS,
     RigidWheel,
     RimDistributions,
     WheelRun,
-    _bed_model,
-    _check_bed,
-    _start_position,
+    _curve,
+    _simulate,
 )
 from terramech.curve import TractionCurve
 from terramech.errors import ParameterError
-from terramech.kinematics import ZeroCondition, check_slip, slip_index_from_travel_reduction
+from terramech.kinematics import check_slip
 
 __all__ = [
     "HISTORY_UNITS_3D",
@@ -110,8 +105,6 @@ HISTORY_UNITS_3D: dict[str, str] = {
     "side_tangential_x": "N",
     "side_contact_nodes": "-",
 }
-
-_FLOOR = list(HISTORY_UNITS_3D).index("floor_force")
 
 
 @dataclass
@@ -147,6 +140,9 @@ class RigidWheel3D(RigidWheel):
 
     plane: float = 0.0
 
+    DIMENSION: ClassVar[int] = 3
+    HISTORY: ClassVar[dict[str, str]] = HISTORY_UNITS_3D
+
     def __post_init__(self) -> None:
         super().__post_init__()
         check_range("plane", self.plane, unit="m")
@@ -181,16 +177,12 @@ class RigidWheel3D(RigidWheel):
                 f"RigidWheel3D needs a 3D simulation (ReferenceMPM3D), got {nodes.shape[1]}D "
                 "nodes; use continuum.wheel.RigidWheel in 2D"
             )
-        dt = sim.dt
-        t = sim.time + dt
-        V, Om = self.speed_at(t), self.angular_speed_at(t)
-        weight = sim.node_weight
         r = nodes[:, :2] - self.c
         dist = np.hypot(r[:, 0], r[:, 1])
         depth_rim = self.radius - dist
         depth_face = self.face - nodes[:, 2]
         reach = (depth_rim > 0) & (depth_face > -0.5 * sim.dx)  # the half-cell layer too
-        cand = np.flatnonzero((gm > 0) & (weight > 0) & reach)
+        cand = np.flatnonzero((gm > 0) & (sim.node_weight > 0) & reach)
         face = depth_face[cand] < depth_rim[cand]
         rim = ~face & (dist[cand] > 0)
         cand, face = cand[face | rim], face[face | rim]
@@ -198,125 +190,17 @@ class RigidWheel3D(RigidWheel):
         n = np.zeros((cand.size, 3))
         n[~face, :2] = rc[~face] / dist[cand[~face], None]
         n[face, 2] = 1.0
-        vw = np.stack([V + Om * rc[:, 1], self.vy - Om * rc[:, 0], np.zeros(cand.size)], axis=1)
-        vr = gv[cand] - vw
-        vn = np.einsum("ij,ij->i", vr, n)
-        hit = vn < 0
-        idx, n, vr, vn, vw = cand[hit], n[hit], vr[hit], vn[hit], vw[hit]
-        face = face[hit]
-        vt = vr - vn[:, None] * n
-        vt_norm = np.sqrt(np.einsum("ij,ij->i", vt, vt))
-        mu = self._friction(rc[hit], face)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            keep = np.where(vt_norm > 0, np.maximum(0.0, 1.0 - mu * -vn / vt_norm), 0.0)
-        vt_new = vt * keep[:, None]
-        gv[idx] = vw + vt_new
-        m = gm[idx] * weight[idx]
-        fn = (m * vn / dt)[:, None] * n  # force of the soil on the wheel, normal part
-        ft = -(m / dt)[:, None] * (vt_new - vt)  # tangential (friction) part
-        self.advance(t, dt, sim.damping, nodes[idx], fn, ft, face)
+        self._project(sim, gm, gv, nodes, cand, n, rc, face)
 
-    def _friction(self, r: Array, face: NDArray[np.bool_]) -> Array:
+    def _friction(self, r: Array, face: NDArray[np.bool_] | None = None) -> Array:
         """Friction coefficient of each contact node [-]: the rim's law on the rim
         (:meth:`~terramech.continuum.wheel.RigidWheel.node_friction`, Coulomb or
         regularised), Coulomb's ``mu`` on the side face."""
+        assert face is not None
         mu = np.full(len(face), float(self.friction))
         if np.any(~face):
             mu[~face] = self.node_friction(r[~face])
         return mu
-
-    def advance(
-        self,
-        t: float,
-        dt: float,
-        damping: float,
-        position: Array,
-        fn: Array,
-        ft: Array,
-        face: NDArray[np.bool_] | None = None,
-    ) -> None:
-        """Sum the per-node contact forces and advance the half wheel to time ``t``.
-
-        The second half of :meth:`contact`, shared with
-        :class:`~terramech.continuum.fast3d.WarpMPM3D`, whose grid kernel does the
-        projection.
-
-        Parameters
-        ----------
-        t : float
-            Time at the end of the step [s].
-        dt : float
-            Step length [s].
-        damping : float
-            The simulation's global damping rate in this step [s^-1].
-        position : ndarray (k, 3)
-            Positions of the contact nodes [m], in flat node order.
-        fn, ft : ndarray (k, 3)
-            Normal and tangential forces of the soil on the half wheel at those nodes [N].
-        face : ndarray (k,) of bool or None
-            Which of them are side-face nodes (None: none).
-        """
-        V, Om = self.speed_at(t), self.angular_speed_at(t)
-        face = np.zeros(len(position), bool) if face is None else np.asarray(face, bool)
-        rc = position[:, :2] - self.c
-        mu = self._friction(rc, face)  # before the entry angle and travel move on
-        f = fn + ft
-        F = f.sum(axis=0) if f.size else np.zeros(3)
-        torque = float(np.sum(rc[:, 0] * f[:, 1] - rc[:, 1] * f[:, 0]))
-        # the half wheel: prescribed x, free y (symplectic Euler), half the load and mass
-        W = self.half_load_at(t)
-        assert self.mass is not None
-        self.vy += dt * (F[1] - W) / (0.5 * self.mass)
-        if damping > 0:  # dynamic relaxation acts on every degree of freedom
-            self.vy *= math.exp(-damping * dt)
-        self.c = self.c + dt * np.array([V, self.vy])
-        self.rotation += dt * Om
-        self.travel += dt * V
-        rim = ~face
-        xs = position[rim, 0]
-        length = float(xs.max() - xs.min()) if xs.size else 0.0
-        angle = np.arctan2(rc[:, 0], -rc[:, 1])  # 0 under the axle, > 0 ahead
-        self.entry_angle = float(angle[rim].max()) if np.any(rim) else NO_ENTRY
-        self.nodes = {
-            "angle": angle,
-            "position": position,
-            "normal": fn,
-            "tangential": ft,
-            "friction": mu,
-            "face": face.astype(float),  # 1 for the side face's nodes, 0 for the rim's
-        }
-        # the rim's circumferential distributions (the 2D wheel's bins; half-wheel forces)
-        self._bin(t, rc[rim], angle[rim], fn[rim, :2], ft[rim, :2])
-        self._rows.append(
-            [
-                t,
-                self.c[0],
-                self.c[1],
-                self.vy,
-                V,
-                Om,
-                W,
-                F[1],
-                F[0],
-                torque,
-                self.surface - (self.c[1] - self.radius),
-                fn[:, 0].sum(),
-                fn[:, 1].sum(),
-                ft[:, 0].sum(),
-                ft[:, 1].sum(),
-                np.clip(fn[:, 0], 0, None).sum(),
-                np.clip(fn[:, 0], None, 0).sum(),
-                np.clip(ft[:, 0], 0, None).sum(),
-                np.clip(ft[:, 0], None, 0).sum(),
-                length,
-                float(len(position)),
-                float("nan"),  # floor force: filled in after the walls (see record_walls)
-                fn[:, 2].sum(),
-                ft[:, 2].sum(),
-                ft[face, 0].sum(),
-                float(np.count_nonzero(face)),
-            ]
-        )
 
     def distributions(self, t0: float, t1: float) -> RimDistributions:
         """Circumferential stress distributions on the rim, averaged over ``(t0, t1]``.
@@ -345,28 +229,6 @@ class RigidWheel3D(RigidWheel):
             tangential_x_stress=2.0 * d.tangential_x_stress,
             width=0.5 * float(self.width),
         )
-
-    def record_walls(self, sim: Any) -> None:
-        """Store the floor's vertical reaction on the half domain of the last step [N].
-
-        Parameters
-        ----------
-        sim : ReferenceMPM3D or WarpMPM3D
-            The simulation after its step (its ``wall_force`` [N]).
-        """
-        if self._rows:
-            self._rows[-1][_FLOOR] = float(sim.wall_force[1])
-
-    def history(self) -> dict[str, Array]:
-        """Per-step time histories of the half wheel; units in :data:`HISTORY_UNITS_3D`.
-
-        Returns
-        -------
-        dict of str to ndarray
-            One array per :data:`HISTORY_UNITS_3D` key, one entry per step.
-        """
-        data = np.array(self._rows, dtype=float).reshape(-1, len(HISTORY_UNITS_3D))
-        return {k: data[:, i] for i, k in enumerate(HISTORY_UNITS_3D)}
 
 
 def simulate_wheel_3d(
@@ -425,61 +287,39 @@ def simulate_wheel_3d(
         model does not arise in 3D) or the 2D mapping, for comparisons.
     radius, width : float
         Wheel radius and (whole) width [m]; defaults are Block's wheel (0.686 m, 0.3048 m).
-    speed : float
-        Forward speed [m s^-1].
     friction : float or None
         Rim and side-face friction coefficient [-]; None takes the material's
         ``rim_friction``.
-    dx : float
-        Grid spacing [m].
     bed : tuple of float or None
         Soil bin length and depth [m]; None takes
-        :func:`~terramech.continuum.wheel.default_bed` (0.5 m deep, the axle ending the roll
-        one R short of the far wall, as in 2D).
+        :func:`~terramech.continuum.wheel.default_bed` (as in 2D).
     side_margin : float
         Soil beside the wheel, from its side face to the far side wall [m].
-    headroom : float
-        Empty grid above the soil surface [m].
     roll_distance : float
-        Distance rolled at constant speed after the ramps [m].
-    start : float or None
-        Initial x of the axle from the bin's end wall [m]; None takes R. The roll must end
-        R/4 short of the far wall and should end one R short of it (else
-        :class:`~terramech.continuum.wheel.FarWallWarning`).
+        Distance rolled at constant speed after the ramps [m]: 0.8 m by default (a 3D run
+        at dx 20 mm takes about half an hour; not steady in general, unlike 2D's 2 m).
+    speed, dx, headroom, start, mass, particles_per_cell, k0, cfl, load_damping
+        As for :func:`~terramech.continuum.wheel.simulate_wheel`: speed [m s^-1], grid
+        spacing [m], empty grid above the soil [m], initial axle x [m], whole-wheel mass
+        [kg], particles per cell per direction [-], K0 [-], time-step fraction [-], damping
+        of the loading phases [s^-1].
     settle_time, load_time, hold_time, speed_time : float
         The schedule's phases [s] (see :class:`~terramech.continuum.wheel.RigidWheel`).
-    mass : float or None
-        Whole-wheel mass [kg]; None takes load / 9.81.
-    particles_per_cell : int
-        Particles per cell per direction [-].
-    k0 : float or None
-        Geostatic K0 [-]; None takes the material's ``k0``.
-    cfl : float
-        Time step as a fraction of ``dx / c`` [-].
-    load_damping : float
-        Global damping rate of soil and wheel during settling, load ramp and hold [s^-1]
-        (0 for none); the roll is undamped.
     walls : {"slip", "sticky"}
         The box walls other than the symmetry plane: fixed (``"sticky"``, the default, as the
         CEL paper fixed them) or frictionless (``"slip"``).
-    friction_law : {"coulomb", "regularised"}
-        Rim friction, as in 2D (:class:`~terramech.continuum.wheel.RigidWheel`): Coulomb, or
-        ``mu (1 - exp(-|j| / K_j))`` with the interface slip ``j``
-        (:mod:`terramech.continuum.contact`). The side face is always Coulomb.
-    slip_modulus : float
-        K_j of the regularised law [m].
+    friction_law, slip_modulus : str, float
+        Rim friction as in 2D (Coulomb or regularised, :mod:`terramech.continuum.contact`)
+        and its K_j [m]; the side face is always Coulomb.
     solver : {"reference", "warp", "auto"}
         ``"reference"``: :class:`~terramech.continuum.mpm3d.ReferenceMPM3D` (numpy);
-        ``"warp"``: the same step in Warp kernels
-        (:class:`~terramech.continuum.fast3d.WarpMPM3D`, both soil models, needs
-        ``warp-lang``); ``"auto"``: Warp where it imports and takes the soil model, else
-        the reference (``parameters["solver"]`` says which ran).
+        ``"warp"``: :class:`~terramech.continuum.fast3d.WarpMPM3D` (needs ``warp-lang``);
+        ``"auto"``: Warp where it imports and takes the soil model, else the reference
+        (``parameters["solver"]`` says which ran).
     threads, device : int or None, str
-        Warp only: host threads on the CPU (None: every core) and the Warp device
-        (``"cpu"``; ``"cuda"`` is written but untested).
+        Warp only: host threads on the CPU (None: every core) and the Warp device.
     progress : callable or None
-        ``progress(t, t_end)`` with the simulated time and the end of the run [s], called
-        at the start, every ``n_steps / 400`` steps and at the end (as in 2D).
+        ``progress(t, t_end)`` [s], at the start, every ``n_steps / 400`` steps and the end.
 
     Returns
     -------
@@ -502,122 +342,7 @@ def simulate_wheel_3d(
     >>> run.parameters["dimension"], "normal_z" in run.history
     (3, True)
     """
-    L, H = _check_bed(
-        bed,
-        roll_distance=roll_distance,
-        headroom=headroom,
-        speed=speed,
-        radius=radius,
-        start=start,
-        ramp_distance=speed * speed_time / 2.0,
-    )
-    check_range("side_margin", side_margin, unit="m", gt=0.0)
-    check_range("width", width, unit="m", gt=0.0)
-    model, rec = _bed_model(material, kind, beta_policy, dx=dx, walls=walls, three_d=True)
-    mu = float(rec["rim_friction"] if friction is None else friction)
-    k0_ = float(rec["k0"]) if k0 is None else k0
-    Z = 0.5 * width + side_margin
-    sim = ReferenceMPM3D(
-        model,
-        density=float(rec["density"]),
-        box=(L, H + headroom, Z),
-        dx=dx,
-        soil_size=(L, H, Z),
-        particles_per_cell=particles_per_cell,
-        walls=walls,
-        k0=k0_,
-        cfl=cfl,
-    )
-    x0 = _start_position(L, radius, start, speed * speed_time / 2.0, roll_distance)
-    surface = sim.lo + H
-    wheel = RigidWheel3D(
-        radius=radius,
-        width=width,
-        load=load,
-        slip=slip,
-        speed=speed,
-        friction=mu,
-        center=(sim.lo + x0, surface + radius),
-        surface=surface,
-        mass=mass,
-        settle_time=settle_time,
-        load_time=load_time,
-        hold_time=hold_time,
-        speed_time=speed_time,
-        friction_law=friction_law,
-        slip_modulus=slip_modulus,
-        plane=sim.lo,
-    )
-    sim.bodies.append(wheel)
-    t_end = wheel.roll_start + roll_distance / speed
-    n_steps = int(np.ceil(t_end / sim.dt - 1e-9))
-    t_move = settle_time + load_time + hold_time
-    stepper: Any
-    if solver not in ("reference", "warp", "auto"):
-        raise ParameterError(f"solver must be 'reference', 'warp' or 'auto', got {solver!r}")
-    stepper = sim
-    if solver != "reference":
-        from terramech.continuum.fast import check_device
-        from terramech.continuum.fast3d import WarpMPM3D, warp_available
-
-        check_device(device)  # a device this machine lacks is an error, not the reference
-        if solver == "warp":
-            stepper = WarpMPM3D(sim, threads=threads, device=device)
-        elif warp_available():
-            # a model Warp does not implement would run on the reference
-            with contextlib.suppress(ParameterError):
-                stepper = WarpMPM3D(sim, threads=threads, device=device)
-        solver = "reference" if stepper is sim else "warp"
-    every = max(1, n_steps // 400)
-    try:
-        if progress is not None:
-            progress(0.0, float(t_end))
-        for k in range(n_steps):
-            stepper.damping = load_damping if stepper.time < t_move else 0.0
-            stepper.step()
-            wheel.record_walls(stepper)
-            if progress is not None and ((k + 1) % every == 0 or k + 1 == n_steps):
-                progress(float(stepper.time), float(t_end))
-    finally:
-        if stepper is not sim:
-            stepper.close()
-    half = wheel.roll_start + 0.5 * (t_end - wheel.roll_start)
-    params = {
-        "dimension": 3,
-        "material": rec.get("id", "custom"),
-        "kind": kind,
-        "beta_policy": beta_policy,
-        "friction_angle": float(model.friction_angle),
-        "rim_friction": mu,
-        "friction_law": friction_law,
-        "slip_modulus": slip_modulus,
-        "k0": k0_,
-        "radius": radius,
-        "width": width,
-        "load": load,
-        "slip": slip,
-        "speed": speed,
-        "dx": dx,
-        "dt": sim.dt,
-        "bed": [L, H],
-        "side_margin": side_margin,
-        "domain_width": Z,
-        "headroom": headroom,
-        "roll_distance": roll_distance,
-        "start": x0,
-        "schedule": [settle_time, load_time, hold_time, speed_time],
-        "wheel_mass": wheel.mass,
-        "particles_per_cell": particles_per_cell,
-        "load_damping": load_damping,
-        "walls": walls,
-        "solver": solver,
-        "particles": sim.n_particles,
-        "steps": n_steps,
-        "forces": "half wheel",
-    }
-    return WheelRun(
-        wheel.history(), wheel.roll_start, (half, t_end), params, wheel, cast(Any, stepper)
-    )
+    return _simulate(dict(locals()), three_d=True)  # the call's arguments
 
 
 def wheel_traction_curve_3d(
@@ -652,47 +377,11 @@ def wheel_traction_curve_3d(
     s = np.asarray([float(check_slip(v)) for v in slips], dtype=float)
     runs = [simulate_wheel_3d(material, load=load, slip=float(v), **options) for v in s]
     stats = [r.steady_state() for r in runs]
-
-    def col(name: str, which: int = 0) -> Array:
-        return np.array([st[name][which] for st in stats])
-
-    R = float(runs[0].parameters["radius"])
-    nt, torque = 2.0 * col("net_traction"), 2.0 * col("torque")
-    gt = torque / R
-    extras = {
-        "net_traction_sem": 2.0 * col("net_traction", 1),
-        "torque_sem": 2.0 * col("torque", 1),
-        "sinkage_sem": col("sinkage", 1),
-        "vertical_force": 2.0 * col("vertical_force"),
-        "friction_driving": 2.0 * col("tangential_forward"),
-        "soil_strength_driving": 2.0 * col("normal_forward"),
-        "contact_motion_resistance": -2.0 * (col("normal_backward") + col("tangential_backward")),
-        "side_face_normal_force": -2.0 * col("normal_z"),
-    }
-    p = dict(runs[0].parameters)
-    p.pop("slip")
-    return TractionCurve(
-        model="continuum-3d",
-        slip=s,
-        load=np.full_like(s, load),
-        sinkage=col("sinkage"),
-        contact_length=col("contact_length"),
-        gross_traction=gt,
-        motion_resistance=gt - nt,
-        net_traction=nt,
-        torque=torque,
-        rolling_radius=np.full_like(s, R),
-        slip_index=slip_index_from_travel_reduction(s, R),
-        zero_condition=ZeroCondition(R, "rigid wheel radius (geometric)"),
-        parameters={"options": p},
-        extras=extras,
-        extra_units={
-            k: ("m" if k == "sinkage_sem" else "N m" if k == "torque_sem" else "N") for k in extras
-        },
-        notes=(
-            "3D half domain with a symmetry plane: forces are twice the simulated half wheel's",
-            "side-face normal force: the soil's push on both flat faces, summed as magnitudes",
-            "pure Coulomb rim contact: net traction depends little on slip once the rim "
-            "slides over the whole contact",
-        ),
+    more = {"side_face_normal_force": -2.0 * np.array([st["normal_z"][0] for st in stats])}
+    notes = (
+        "3D half domain with a symmetry plane: forces are twice the simulated half wheel's",
+        "side-face normal force: the soil's push on both flat faces, summed as magnitudes",
+        "pure Coulomb rim contact: net traction depends little on slip once the rim "
+        "slides over the whole contact",
     )
+    return _curve("continuum-3d", s, load, runs, stats, 2.0, more, notes)

@@ -227,3 +227,19 @@ def test_simulate_job_cancel_is_prompt(db_url: str) -> None:
         assert time.monotonic() - t1 < 6.0
         final = c.get(f"/api/jobs/{jid}").json()
         assert final["status"] == "cancelled" and final["run_id"] is None
+
+
+# ----------------------------------------------------------------------------- ballast
+def test_ballast_refuses_a_drawbar_not_above_zero_by_its_name(client: Any) -> None:
+    body = {"tractor_id": "mf5290-bias", "cone_index": "1.2MPa", "drawbar": "-5kN"}
+    r = client.post("/api/tractor/ballast", json=body)
+    assert r.status_code == 422
+    no_traceback(r)
+    assert r.json()["detail"].startswith("drawbar must be > 0 N, got -5000")
+
+
+def test_jobs_page_states_the_simulation_limits(db_url: str) -> None:
+    limits = Limits(max_simulation_particles=1234, max_simulation_steps=56789)
+    with make_client(db_url, limits=limits) as c:
+        text = c.get("/jobs").text
+    assert "1,234 particles and 56,789 time steps" in text

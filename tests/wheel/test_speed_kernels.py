@@ -263,7 +263,8 @@ def test_node_rule_agrees_with_tight_quadrature(monkeypatch, case):
     wheel = tm.RigidWheel(radius=radius, width=width)
     soil = tm.Soil(**soil_fields)
     load = np.array(loads)[:, None]
-    slip = np.array([-np.inf, -3.0, -0.6, -0.15, -0.02, 0.0, 0.02, 0.1, 0.3, 0.6, 0.9])
+    # light braking (-0.05 to -0.01: the shear reversal, where the rule keeps 20 nodes)
+    slip = np.array([-np.inf, -3.0, -0.6, -0.15, -0.05, -0.03, -0.01, 0.0, 0.02, 0.1, 0.3, 0.9])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # quad's round-off warnings at 1e-11
         ref = bench.reference_curve(

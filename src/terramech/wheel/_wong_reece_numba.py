@@ -24,9 +24,10 @@ The pass differs from the numpy path in two ways, both for speed:
   patch);
 - each panel takes 12, 16 or 20 nodes by an a-priori error estimate (:func:`node_tables`):
   where the shear stress's boundary layer is wide against the panel (a soft shear
-  response) fewer nodes reach the same model error. Against quad + brentq at tight
-  tolerances the results agree to 1e-7 (3e-7 for K / R = 0.002, the 20-node layout's
-  own error); with :data:`NODE_SETS` = () (20 nodes everywhere) they agree with the numpy
+  response) fewer nodes reach the same model error; points whose shear displacement
+  reverses (light braking) keep 20. Against quad + brentq at tight tolerances the
+  results agree to 1e-7, and to 3.5e-7 where the 20-node layout itself leaves that
+  (K / R = 0.002; light braking with rebound); with :data:`NODE_SETS` = () (20 nodes everywhere) they agree with the numpy
   path to about 2e-9, its tolerance 1e-9 on the residual (``tests/wheel/test_speed_kernels.py``).
 
 The numpy path stays the reference. :func:`solve_parallel` runs blocks of points on Numba's
@@ -430,6 +431,11 @@ def _pass(
     slope = max(abs(fac_a - fac_b * c1), abs(fac_a - fac_b), abs(fac_a - fac_b * cos_t2))
     slope *= radius / modulus
     last = rule.shape[0] - 1
+    if d_rev >= 0.0:
+        # the shear displacement reverses (light braking): tau's second derivative jumps
+        # where j changes sign, and a second sign change (with rebound) lies inside a
+        # panel, a weak singularity the model integrands do not cover: the full rule
+        first = last
     for q in range(2):
         if q == 0:
             wf, dwf, off_f, doff_f = wf0, dwf0, 0.0, 0.0

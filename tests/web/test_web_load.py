@@ -30,6 +30,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -112,6 +113,7 @@ class Tally:
     """What the clients saw (shared by the threads; list.append is atomic)."""
 
     saves: list[tuple[str, str, dict[str, Any]]] = field(default_factory=list)  # kind, id, sent
+    runs: list[tuple[str, dict[str, Any], Any]] = field(default_factory=list)  # id, sent, answer
     latency: dict[str, list[float]] = field(default_factory=dict)
     errors: list[str] = field(default_factory=list)
     health: list[tuple[float, int | str]] = field(default_factory=list)  # latency, status
@@ -154,6 +156,7 @@ def _curve(rng: random.Random) -> dict[str, Any]:
         "gear": WHEEL,
         "load": rng.uniform(2e3, 6e3),
         "slip": [0.05, 0.1, 0.2, 0.3, 0.5],
+        "save": rng.random() < 0.25,  # a quarter saved as runs (inputs and result)
     }
 
 
@@ -194,6 +197,8 @@ def client_loop(
                 tally.errors.append(f"{what}: {r.status_code} {r.text[:200]}")
             elif what != "curve":
                 tally.saves.append((what, r.json()["id"], body))
+            elif body["save"]:
+                tally.runs.append((r.headers["x-run-id"], body, r.json()))
 
 
 def health_loop(base: str, stop: threading.Event, tally: Tally) -> None:
@@ -228,17 +233,21 @@ def _sqlite_rows(db: Path) -> list[tuple[str, str, str, dict[str, Any]]]:
     return [(i, k, n, json.loads(d)) for i, k, n, d in rows]
 
 
-def _same(sent: dict[str, Any], stored: dict[str, Any]) -> bool:
+def _same(sent: dict[str, Any], stored: Any) -> bool:
     """Every field sent is stored with the same value (the store may add defaults)."""
-    return all(stored.get(k) == v for k, v in sent.items())
+    if not isinstance(stored, dict):
+        return False
+    return all(
+        _same(v, stored.get(k)) if isinstance(v, dict) else stored.get(k) == v
+        for k, v in sent.items()
+    )
 
 
 def check_saved(db: Path, saves: list[tuple[str, str, dict[str, Any]]]) -> None:
     rows = _sqlite_rows(db)
     by_id = {i: (k, n, d) for i, k, n, d in rows}
     assert len(by_id) == len(rows)  # primary key
-    names = [n for _i, _k, n, _d in rows]
-    twice = {n for n in names if names.count(n) > 1} if len(set(names)) != len(names) else set()
+    twice = [n for n, c in Counter(n for _i, _k, n, _d in rows).items() if c > 1]
     assert not twice, f"saved twice: {sorted(twice)[:10]}"
     missing = [(k, i) for k, i, _ in saves if i not in by_id]
     assert not missing, f"{len(missing)} acknowledged saves missing, e.g. {missing[:5]}"
@@ -248,6 +257,20 @@ def check_saved(db: Path, saves: list[tuple[str, str, dict[str, Any]]]) -> None:
         if by_id[i][0] != k or by_id[i][1] != sent["name"] or not _same(sent, by_id[i][2])
     ]
     assert not wrong, f"{len(wrong)} saves differ from what was sent, e.g. {wrong[:5]}"
+
+
+def check_runs(db: Path, saved_runs: list[tuple[str, dict[str, Any], Any]]) -> None:
+    """Every acknowledged run holds the inputs sent and the very result answered."""
+    con = sqlite3.connect(db)
+    try:
+        rows = con.execute("SELECT id, kind, inputs, result FROM runs").fetchall()
+    finally:
+        con.close()
+    by_id = {i: (k, json.loads(inp), json.loads(res)) for i, k, inp, res in rows}
+    assert len(by_id) == len(rows) == len(saved_runs)  # each once, none unacknowledged
+    for rid, sent, answer in saved_runs:
+        kind, inputs, result = by_id[rid]
+        assert kind == "curve" and _same(sent, inputs) and result == answer, rid
 
 
 def run_load(base: str, seconds: float, clients: int, tally: Tally, **kw: Any) -> float:
@@ -276,7 +299,8 @@ def test_fifty_clients_then_kill_9_during_writes(server: Server, db: Path) -> No
     health = [s for s, _ in tally.health]
     print(
         f"\n{CLIENTS} clients, {elapsed:.1f} s: {total} requests ({total / elapsed:.1f}/s), "
-        f"{len(tally.saves)} saves acknowledged, {len(tally.errors)} errors"
+        f"{len(tally.saves)} saves and {len(tally.runs)} runs acknowledged, "
+        f"{len(tally.errors)} errors"
     )
     for k, (med, p95, mx) in sorted(lat.items()):
         print(
@@ -303,8 +327,12 @@ def test_fifty_clients_then_kill_9_during_writes(server: Server, db: Path) -> No
         for kind, rid, sent in tally.saves[:: max(1, len(tally.saves) // 50)]:
             r = http.get(f"/api/{kind}/{rid}")
             assert r.status_code == 200 and _same(sent, r.json()["data"]), (kind, rid)
+        for rid, sent, answer in tally.runs[:: max(1, len(tally.runs) // 20)]:
+            run = http.get(f"/api/runs/{rid}").json()
+            assert _same(sent, run["inputs"]) and run["result"] == answer, rid
     # ... and in the file, read with sqlite3
     check_saved(db, tally.saves)
+    check_runs(db, tally.runs)
 
     # kill -9 while 20 clients are saving
     stop = threading.Event()

@@ -110,6 +110,11 @@ def test_robot_form_budget_sweep_save_and_reopen(
     _wait_status(p, "Opened run")
     assert "Rover, level ground" in p.locator("#budget-title").inner_text()
     p.wait_for_function("document.querySelector('#sweep-plot').data")
+    # on a tablet: the tables stack, the plots fit, nothing scrolls sideways
+    p.set_viewport_size(ui.TABLET)
+    p.wait_for_timeout(300)  # Plotly's responsive relayout
+    _no_sideways_scroll(p)
+    _shot(page, tmp_path, artefact_dir, "robot-tablet")
     page.clean(refused=True)
 
 

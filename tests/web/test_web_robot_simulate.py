@@ -196,6 +196,8 @@ def test_default_limits_refuse_an_hours_long_simulation(client: Any) -> None:
         ({"checkpoint": "/tmp/x.npz"}, "checkpoint"),
         ({"soil_model": "elastic"}, "soil_model"),
         ({"bed": [0.2, 0.15]}, "bed"),
+        # no 2D beta calibrated against 3D for this material: refused before it is queued
+        ({"beta_policy": "calibrated", "material": "decatur-clay-loam"}, "beta_policy"),
     ],
 )
 def test_simulate_job_bad_input(client: Any, change: dict[str, Any], words: str) -> None:
@@ -243,3 +245,15 @@ def test_jobs_page_states_the_simulation_limits(db_url: str) -> None:
     with make_client(db_url, limits=limits) as c:
         text = c.get("/jobs").text
     assert "1,234 particles and 56,789 time steps" in text
+
+
+def test_simulate_job_calibrated_beta_on_another_grid_says_so(client: Any) -> None:
+    # the calibration was made at dx 20 mm; this run's 50 mm grid is outside it
+    r = client.post("/api/jobs", json={**TINY, "beta_policy": "calibrated"})
+    assert r.status_code == 202, r.text
+    job = _wait(client, r.json()["id"], ("done", "failed"))
+    assert job["status"] == "done", job
+    res = client.get(f"/api/runs/{job['run_id']}").json()["result"]
+    assert res["beta_policy"] == "calibrated"
+    grid = [w for w in res["warnings"] if w["category"] == "OutOfRangeWarning"]
+    assert grid and "dx 50 mm is outside that calibration" in grid[0]["message"]

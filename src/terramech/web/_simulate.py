@@ -153,24 +153,23 @@ def simulation_size(req: SimulateJob) -> dict[str, Any]:
     if req.beta_policy == "calibrated":
         from terramech.continuum.materials import beta_calibration
 
-        with warnings.catch_warnings():  # another grid's warning comes with the run
-            warnings.simplefilter("ignore")
-            try:
-                beta_calibration(rec, kind=req.soil_model, dx=geo["dx"], walls=req.walls)
-            except ParameterError as exc:
-                raise ParameterError(
-                    f"beta_policy = 'calibrated': {exc}; give beta_policy 'plane-strain' or 'raw'"
-                ) from None
+        try:  # without dx and walls: another grid's warning comes with the run, not here
+            beta_calibration(rec, kind=req.soil_model)
+        except ParameterError as exc:
+            raise ParameterError(
+                f"beta_policy = 'calibrated': {exc}; give beta_policy 'plane-strain' or 'raw'"
+            ) from None
     ramp = geo["speed"] * geo["speed_time"] / 2.0
     bed = geo.get("bed") or default_bed(geo["radius"], geo["roll_distance"], ramp_distance=ramp)
-    from terramech.continuum.wheel import _start_position  # the run's own check of the bed
-
-    with warnings.catch_warnings():  # a short clearance warns; the run's warning is kept
-        warnings.simplefilter("ignore")
-        try:
-            _start_position(bed[0], geo["radius"], None, ramp, geo["roll_distance"])
-        except ParameterError as exc:
-            raise ParameterError(f"bed: {exc}") from None
+    # simulate_wheel's own rule (its _start_position): the roll ends R/4 short of the far wall
+    x_end = geo["radius"] + ramp + geo["roll_distance"]
+    if x_end > bed[0] - 0.25 * geo["radius"]:
+        raise ParameterError(
+            f"bed: the bed ({bed[0]:g} m) is too short: start {geo['radius']:.3g} m + speed "
+            f"ramp {ramp:.3g} m + roll {geo['roll_distance']:g} m must end R/4 = "
+            f"{0.25 * geo['radius']:.3g} m short of the far wall (leave bed out for a long "
+            "enough one)"
+        )
     dxp = geo["dx"] / geo["particles_per_cell"]
     particles = math.prod(max(1, round(s / dxp)) for s in bed)
     model = material_model(rec, kind=req.soil_model, beta_policy=req.beta_policy)
@@ -218,8 +217,8 @@ def simulation_work(size: dict[str, Any], req: SimulateJob) -> Any:
 
         if req.solver != "reference":
             quiet_warp()
-        # the warnings of this run go into its result (another thread's might too: the
-        # warnings machinery of Python is global)
+        # the warnings of this run go into its result (Python's warnings machinery is one
+        # for the process: a warning of another thread during the run is listed with it)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             run = simulate_wheel(

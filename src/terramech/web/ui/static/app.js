@@ -459,7 +459,10 @@ function initResults() {
   async function openRun(id) {
     const r = await api("GET", `/api/runs/${id}`);
     if (!r.ok) { showErrors(r); return; }
-    if (r.data.kind !== "curve") { status(`A ${r.data.kind} run: download it as JSON from the API (/api/runs/${id}).`); return; }
+    if (r.data.kind !== "curve") {
+      const where = { robot: "the Robot page (Saved robot runs)", simulate: "the Jobs page", uncertainty: "the Jobs page", sweep: "the Jobs page" }[r.data.kind];
+      status(`A ${r.data.kind} run: ${where ? "open it on " + where : "download it as JSON from the API"} (/api/runs/${id}).`); return;
+    }
     result = { kind: "curve", request: r.data.inputs, response: r.data.result };
     store.set("result", result); render(); status(`Opened run ${id} (terramech ${r.data.terramech_version}).`);
   }

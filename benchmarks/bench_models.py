@@ -23,7 +23,7 @@ of ``bench_wong_reece.py``: scalar ``math`` code with :func:`scipy.integrate.qua
 Run::
 
     python benchmarks/bench_models.py [--loads 20] [--slips 1000] [--sample 200] [--repeat 3]
-        [--models a,b] [--pool 2]
+        [--models a,b] [--pool 2] [--clock wall|cpu]
 
 It prints, per model, the grid size, the vectorised points/s, the per-point reference's
 points/s, their ratio, the time a sweep of 10^6 points would take in one process at the
@@ -135,6 +135,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--slips", type=int, default=1000, help="slips in the grid")
     ap.add_argument("--sample", type=int, default=200, help="points of the per-point reference")
     ap.add_argument("--repeat", type=int, default=3, help="timing repeats (best taken)")
+    ap.add_argument(
+        "--clock",
+        choices=("wall", "cpu"),
+        default="wall",
+        help="wall: elapsed time (the default); cpu: this process's CPU time "
+        "(time.process_time), which other jobs on a busy machine disturb less; it adds up "
+        "the threads, so the threads row is not a speed-up in it",
+    )
     ap.add_argument("--models", default="", help="comma-separated subset of the models")
     ap.add_argument(
         "--pool",
@@ -144,10 +152,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = ap.parse_args(argv)
     chosen = {m for m in args.models.split(",") if m}
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
     n_points = args.loads * args.slips
     print(
         f"models benchmark: {args.loads} loads x {args.slips} slips = {n_points} points per "
-        f"model, per-point reference on {args.sample} of them; numpy {np.__version__}"
+        f"model, per-point reference on {args.sample} of them; numpy {np.__version__}; "
+        f"{args.clock} clock"
     )
     head = (
         f"{'model':22s} {'vec pts/s':>11s} {'ref pts/s':>10s} {'ratio':>8s} "
@@ -175,11 +185,11 @@ def main(argv: list[str] | None = None) -> int:
             tm.traction_curve(case.model, case.gear, case.terrain, loads, slips, **case.options)
             best = math.inf
             for _ in range(max(args.repeat, 1)):
-                t0 = time.perf_counter()
+                t0 = clock()
                 curve = tm.traction_curve(
                     case.model, case.gear, case.terrain, loads, slips, **case.options
                 )
-                best = min(best, time.perf_counter() - t0)
+                best = min(best, clock() - t0)
             passes = ""
             if case.numba:  # quadrature passes per point of the compiled solver, this grid
                 from terramech.wheel import _wong_reece_numba
@@ -189,14 +199,14 @@ def main(argv: list[str] | None = None) -> int:
                     passes = f"  ({mean:.2f} passes per point)"
             idx = np.sort(rng.choice(n_points, size=min(args.sample, n_points), replace=False))
             rows: list[dict[str, float]] = []
-            t0 = time.perf_counter()
+            t0 = clock()
             for i in idx:
                 c = tm.traction_curve(
                     case.model, case.gear, case.terrain, float(grid_w[i]), float(grid_s[i]),
                     **case.options,
                 )  # fmt: skip
                 rows.append({k: float(np.ravel(v)[0]) for k, v in columns(c).items()})
-            t_ref = (time.perf_counter() - t0) / idx.size
+            t_ref = (clock() - t0) / idx.size
         ref = {k: np.array([r[k] for r in rows]) for k in rows[0]}
         diff = worst_difference(columns(curve, idx), ref, grid_w[idx])
         vec_rate = n_points / best
@@ -214,11 +224,11 @@ def main(argv: list[str] | None = None) -> int:
             if quad_time is None:  # measured once, on the sample all rows share
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
-                    t0 = time.perf_counter()
+                    t0 = clock()
                     q = bench_wong_reece.reference_curve(
                         case.gear, case.terrain, grid_w[idx], grid_s[idx], **opts
                     )
-                    quad_time = (time.perf_counter() - t0) / idx.size
+                    quad_time = (clock() - t0) / idx.size
             t_q = quad_time
             dq = worst_difference(
                 {k: columns(curve, idx)[k] for k in ("net_traction", "torque", "sinkage")},

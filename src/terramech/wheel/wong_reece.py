@@ -475,8 +475,12 @@ def wong_reece(
     exact derivative of the stress integrals (integrand and panel limits) and a start
     extrapolated from the points before (along the slip or the load): about one quadrature
     pass per point on a traction-curve grid instead of about six, W = load to about 1e-15.
-    Results agree with the numpy path (the default and the reference, converged to 1e-9 on
-    the residual) to about 2e-9, about 5-10 times faster
+    Its node loop is vectorised (polynomial sine, exp and power, no branches), and each
+    panel takes 12, 16 or 20 nodes by an a-priori estimate of the quadrature error (the
+    shear stress's boundary layer, about K / R wide, against the panel; 20 wherever the
+    shear displacement reverses). Results agree with adaptive quadrature at tight
+    tolerances to 1e-7 (3.5e-7 where the 20-node panels themselves leave that), and with
+    the numpy path (the default and the reference) to about 1e-7, about 20-40 times faster
     (``TERRAMECH_NUMBA=parallel`` runs it on Numba's threads); the first call on a machine
     compiles it (seconds, then cached).
 

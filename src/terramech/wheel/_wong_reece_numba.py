@@ -27,8 +27,9 @@ The pass differs from the numpy path in two ways, both for speed:
   response) fewer nodes reach the same model error; points whose shear displacement
   reverses (light braking) keep 20. Against quad + brentq at tight tolerances the
   results agree to 1e-7, and to 3.5e-7 where the 20-node layout itself leaves that
-  (K / R = 0.002; light braking with rebound); with :data:`NODE_SETS` = () (20 nodes everywhere) they agree with the numpy
-  path to about 2e-9, its tolerance 1e-9 on the residual (``tests/wheel/test_speed_kernels.py``).
+  (K / R = 0.002; light braking with rebound); with :data:`NODE_SETS` = () (20 nodes
+  everywhere) they agree with the numpy path to about 2e-9, its tolerance 1e-9 on the
+  residual (``tests/wheel/test_speed_kernels.py``).
 
 The numpy path stays the reference. :func:`solve_parallel` runs blocks of points on Numba's
 threads (``TERRAMECH_NUMBA=parallel``); a sweep spreads its chunks over processes anyway.

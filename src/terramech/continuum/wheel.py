@@ -457,22 +457,11 @@ class RigidWheel:
             of :func:`~terramech.continuum.contact.slip_coefficients` [-].
         """
         a, b = (float(v) for v in self._slip_ab)
-        return [
-            1.0,
-            float(self.c[0]),
-            float(self.c[1]),
-            float(self.vy),
-            self.speed_at(t),
-            self.angular_speed_at(t),
-            float(self.radius),
-            float(self.friction),
-            float(FRICTION_LAWS.index(self.friction_law)),
-            float(self.entry_angle),
-            self.travelled_angle,
-            float(self.slip_modulus),
-            a,
-            b,
-        ]
+        c, law = self.c, float(FRICTION_LAWS.index(self.friction_law))
+        wheel = [1.0, float(c[0]), float(c[1]), float(self.vy), self.speed_at(t)]
+        wheel += [self.angular_speed_at(t), float(self.radius), float(self.friction), law]
+        wheel += [float(self.entry_angle), self.travelled_angle, float(self.slip_modulus)]
+        return [*wheel, a, b]
 
     def _friction(self, r: Array, face: NDArray[np.bool_] | None = None) -> float | Array:
         """Friction coefficient of each contact node [-] (:meth:`node_friction`; 3D adds the
@@ -557,40 +546,18 @@ class RigidWheel:
         self._bin(t, rc[rim], angle[rim], fnb[rim, :2], ftb[rim, :2])
         # the horizontal contributions split by sign (normal: row 0, tangential: row 1)
         fx = np.stack((fn[:, 0], ft[:, 0]))
-        x_pos = np.maximum(fx, 0.0).sum(axis=1)
-        x_neg = np.minimum(fx, 0.0).sum(axis=1)
+        split = np.stack((np.maximum(fx, 0.0).sum(axis=1), np.minimum(fx, 0.0).sum(axis=1)))
         if self.DIMENSION == 2:
             fn_sum, ft_sum = fn.sum(axis=0), ft.sum(axis=0)
         else:  # column by column: the 3D records' summation order
             fn_sum, ft_sum = (np.array([a[:, i].sum() for i in range(3)]) for a in (fn, ft))
-        self._rows.append(
-            [
-                t,
-                self.c[0],
-                self.c[1],
-                self.vy,
-                V,
-                Om,
-                W,
-                F[1] * b,
-                F[0] * b,
-                torque * b,
-                self.surface - (self.c[1] - self.radius),
-                fn_sum[0] * b,
-                fn_sum[1] * b,
-                ft_sum[0] * b,
-                ft_sum[1] * b,
-                x_pos[0] * b,
-                x_neg[0] * b,
-                x_pos[1] * b,
-                x_neg[1] * b,
-                length,
-                float(len(position)),
-                float("nan"),  # floor force: filled in after the walls (see record_walls)
-            ]
-        )
+        sinkage = self.surface - (self.c[1] - self.radius)
+        row = [t, *self.c, self.vy, V, Om, W, F[1] * b, F[0] * b, torque * b, sinkage]
+        row += [*(np.r_[fn_sum[:2], ft_sum[:2], split.T.ravel()] * b), length, len(position)]
+        row.append(float("nan"))  # floor force: filled in after the walls (see record_walls)
         if self.DIMENSION == 3:  # the side face: normal_z, tangential_z, its x friction, nodes
-            self._rows[-1] += [fn_sum[2], ft_sum[2], ft[face, 0].sum(), face.sum()]
+            row += [fn_sum[2], ft_sum[2], ft[face, 0].sum(), face.sum()]
+        self._rows.append(row)
 
     def _bin(self, t: float, rc: Array, angle: Array, fn: Array, ft: Array) -> None:
         """Add this step's per-node forces [N], binned by angle, to the open block."""
@@ -1430,28 +1397,6 @@ def default_bed(
     return round(math.ceil(need * 10.0 - 1e-9) / 10.0, 10), DEFAULT_BED_DEPTH
 
 
-def _check_bed(
-    bed: tuple[float, float] | None,
-    *,
-    roll_distance: float,
-    headroom: float,
-    speed: float,
-    radius: float,
-    start: float | None,
-    ramp_distance: float,
-) -> tuple[float, float]:
-    """The bin's length and depth [m] (None: :func:`default_bed`), checked (shared with 3D)."""
-    check_range("speed", speed, unit="m s^-1", gt=0.0)
-    if bed is None:
-        bed = default_bed(radius, roll_distance, start=start, ramp_distance=ramp_distance)
-    L, H = bed
-    check_range("bed length", L, unit="m", gt=0.0)
-    check_range("bed depth", H, unit="m", gt=0.0)
-    check_range("roll_distance", roll_distance, unit="m", gt=0.0)
-    check_range("headroom", headroom, unit="m", gt=0.0)
-    return float(L), float(H)
-
-
 def _start_position(
     L: float, radius: float, start: float | None, ramp_distance: float, roll_distance: float
 ) -> float:
@@ -1487,31 +1432,6 @@ def _start_position(
             stacklevel=4,
         )
     return x0
-
-
-def _bed_model(
-    material: str | Mapping[str, Any],
-    kind: Literal["cap", "drucker-prager"],
-    beta_policy: BetaPolicy,
-    *,
-    dx: float,
-    walls: str,
-    three_d: bool = False,
-) -> tuple[Any, dict[str, Any]]:
-    """The soil model and material record of a wheel run (shared with 3D).
-
-    ``"calibrated"`` is refused in 3D (the 2D beta was fitted so that 2D matches 3D) and in
-    2D warns for a grid or walls other than the calibration's.
-    """
-    rec = catalogue.material(material) if isinstance(material, str) else dict(material)
-    if beta_policy == "calibrated":
-        if three_d:
-            raise ParameterError(
-                "beta_policy must be 'raw' or 'plane-strain' in 3D, got 'calibrated' (the "
-                "'calibrated' 2D beta is for 2D runs: it was fitted so that 2D matches 3D)"
-            )
-        beta_calibration(rec, kind=kind, dx=dx, walls=walls)
-    return material_model(rec, kind=kind, beta_policy=beta_policy), rec
 
 
 def simulate_wheel(
@@ -1680,22 +1600,27 @@ def _simulate(call: dict[str, Any], *, three_d: bool = False) -> WheelRun:
         c[k] for k in ("radius", "width", "speed", "roll_distance", "dx")
     )
     ramp = speed * c["speed_time"] / 2.0
-    L, H = _check_bed(
-        c["bed"],
-        roll_distance=roll,
-        headroom=c["headroom"],
-        speed=speed,
-        radius=radius,
-        start=c["start"],
-        ramp_distance=ramp,
-    )
+    check_range("speed", speed, unit="m s^-1", gt=0.0)
+    bed = c["bed"]  # None: long enough for the roll
+    L, H = default_bed(radius, roll, start=c["start"], ramp_distance=ramp) if bed is None else bed
+    L = float(check_range("bed length", L, unit="m", gt=0.0))
+    H = float(check_range("bed depth", H, unit="m", gt=0.0))
+    check_range("roll_distance", roll, unit="m", gt=0.0)
+    check_range("headroom", c["headroom"], unit="m", gt=0.0)
     if three_d:
         check_range("side_margin", c["side_margin"], unit="m", gt=0.0)
         check_range("width", width, unit="m", gt=0.0)
-    kind, walls = c["kind"], c["walls"]
-    model, rec = _bed_model(
-        c["material"], kind, c["beta_policy"], dx=dx, walls=walls, three_d=three_d
-    )
+    kind, walls, policy = c["kind"], c["walls"], c["beta_policy"]
+    material = c["material"]
+    rec = catalogue.material(material) if isinstance(material, str) else dict(material)
+    if policy == "calibrated":  # refused in 3D; in 2D it warns for another grid or walls
+        if three_d:
+            raise ParameterError(
+                "beta_policy must be 'raw' or 'plane-strain' in 3D, got 'calibrated' (the "
+                "'calibrated' 2D beta is for 2D runs: it was fitted so that 2D matches 3D)"
+            )
+        beta_calibration(rec, kind=kind, dx=dx, walls=walls)
+    model = material_model(rec, kind=kind, beta_policy=policy)
     mu = float(rec["rim_friction"] if c["friction"] is None else c["friction"])
     k0_ = float(rec["k0"]) if c["k0"] is None else c["k0"]
     ppc, box = c["particles_per_cell"], (L, H + c["headroom"])
@@ -1777,7 +1702,7 @@ def _simulate(call: dict[str, Any], *, three_d: bool = False) -> WheelRun:
         if stepper is not sim:
             stepper.close()
     params: dict[str, Any] = {"dimension": 3} if three_d else {}
-    params |= {"material": rec.get("id", "custom"), "kind": kind, "beta_policy": c["beta_policy"]}
+    params |= {"material": rec.get("id", "custom"), "kind": kind, "beta_policy": policy}
     params |= {"friction_angle": float(model.friction_angle), "rim_friction": mu}
     params |= {k: c[k] for k in ("friction_law", "slip_modulus")} | {"k0": k0_}
     params |= {k: c[k] for k in ("radius", "width", "load", "slip", "speed", "dx")}

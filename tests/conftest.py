@@ -77,3 +77,12 @@ def artefact_dir(request: pytest.FixtureRequest) -> ArtefactDir:
     """Keep the files a test writes (PNGs of plots) in ``$TERRAMECH_TEST_ARTEFACTS``."""
     root = os.environ.get("TERRAMECH_TEST_ARTEFACTS")
     return ArtefactDir(Path(root) if root else None, request.node.name)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Under ``--dist loadgroup`` (the slow step of .ci/run) give each test its work unit
+    (tests/_xdist_groups.py: by file, with the heavy files split by simulation)."""
+    from _xdist_groups import assign
+
+    assign(config, items)

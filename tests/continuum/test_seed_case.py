@@ -65,8 +65,14 @@ WALLS = "slip"
 TOLERANCE = 0.30
 
 
-@cache
 def _run(dx, speed=0.15, beta_policy="plane-strain", walls=WALLS):
+    # one cache key per run however it is called (``_run(0.04)`` and ``_run(0.04, 0.15,
+    # "plane-strain")`` are one run, not two)
+    return _run_cached(dx, speed, beta_policy, walls)
+
+
+@cache
+def _run_cached(dx, speed, beta_policy, walls):
     return simulate_wheel(
         "norfolk-sandy-loam", dx=dx, speed=speed, beta_policy=beta_policy, walls=walls, **SEED
     )

@@ -38,9 +38,15 @@ def _soil(phi, E):
     )
 
 
-@cache
 def _footing(phi, n_b, *, E, half_width, depth, interface="rough"):
     """Footing run at B/dx = n_b, speed 0.003 c_p, to 0.2 B; returns (run, q / q_u)."""
+    # one cache key per run however it is called (interface given or defaulted): the finer
+    # grids' rough B/dx 9 and 17 runs are the grid convergence's, run once
+    return _footing_run(phi, n_b, E, half_width, depth, interface)
+
+
+@cache
+def _footing_run(phi, n_b, E, half_width, depth, interface):
     soil = _soil(phi, E)
     cp = np.sqrt((soil.bulk_modulus + 4.0 / 3.0 * soil.shear_modulus) / RHO)
     run = simulate_footing(

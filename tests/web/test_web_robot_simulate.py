@@ -257,3 +257,27 @@ def test_simulate_job_calibrated_beta_on_another_grid_says_so(client: Any) -> No
     assert res["beta_policy"] == "calibrated"
     grid = [w for w in res["warnings"] if w["category"] == "OutOfRangeWarning"]
     assert grid and "dx 50 mm is outside that calibration" in grid[0]["message"]
+
+
+def test_simulate_job_default_bed_planned_as_the_run_makes_it(client: Any) -> None:
+    # bed left out: simulate_wheel's default bed (0.5 m x 0.5 m here: 400 particles)
+    r = client.post("/api/jobs", json={**TINY, "bed": None})
+    job = _wait(client, r.json()["id"], ("done", "failed"))
+    assert job["status"] == "done", job
+    res = client.get(f"/api/runs/{job['run_id']}").json()["result"]
+    assert res["planned"]["bed"] == res["parameters"]["bed"] == [0.5, 0.5]
+    assert res["planned"]["particles"] == res["parameters"]["particles"] == 400
+    assert res["planned"]["steps"] == res["parameters"]["steps"] == job["total"]
+
+
+def test_regression_simulate_job_defaults_size() -> None:
+    # the defaults (Block's wheel, dx 20 mm, a 2 m roll as terramech simulate) fit the
+    # default limits: 17,000 particles (3.4 m x 0.5 m at 10 mm spacing), 28,575 steps
+    from terramech.web._simulate import SimulateJob, simulation_size
+
+    size = simulation_size(SimulateJob(kind="simulate", load=5000.0, slip=0.2))
+    assert size["bed"] == (3.4, 0.5)
+    assert (size["particles"], size["steps"]) == (17_000, 28_575)
+    limits = Limits()
+    assert size["particles"] <= limits.max_simulation_particles
+    assert size["steps"] <= limits.max_simulation_steps

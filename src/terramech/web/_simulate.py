@@ -77,7 +77,9 @@ class SimulateJob(BaseModel):
     )
     headroom: Quantity = Field("0.2m", description="empty grid above the soil [m]; > 0")
     roll_distance: Quantity = Field(
-        "0.8m", description="roll at constant speed after the ramps [m]; > 0"
+        "2m",
+        description="roll at constant speed after the ramps [m]; > 0 (2 m, as terramech "
+        "simulate: long enough to be steady on the default case)",
     )
     settle_time: float = Field(0.15, ge=0, description="settling under gravity [s]")
     load_time: float = Field(0.5, ge=0, description="load ramp [s]")

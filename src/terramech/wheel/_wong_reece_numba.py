@@ -463,7 +463,7 @@ def _pass(
             sin_tf = s1 * (1.0 - 2.0 * sf2) - c1 * 2.0 * sf * cf
             ddepth = 2.0 * sf * (c1 * cf + s1 * sf) + sin_tf * ddelta_f
             pos = depth > 0.0
-            dpos = depth if pos else 1.0
+            dpos = max(depth, 1e-300) if pos else 1.0  # _pow_pos needs a normal number
             sigma = _pow_pos(dpos, power) * scale if pos else 0.0
             dsigma = power * sigma * ddepth / dpos
             strength = cohesion + sigma * tan_phi

@@ -794,32 +794,11 @@ def _drift(values: Array, batches: int) -> tuple[float, float]:
     se = math.sqrt(ssr / (nb - 2) / float(np.dot(xc, xc)))
     if se == 0.0:
         p = 1.0 if slope == 0.0 else 0.0
-    else:
-        p = _student_t_two_sided(abs(slope) / se, nb - 2)
+    else:  # two-sided Student t, nb - 2 degrees of freedom
+        from scipy.stats import t as student_t
+
+        p = float(min(1.0, 2.0 * student_t.sf(abs(slope) / se, nb - 2)))
     return slope * values.size, p
-
-
-def _student_t_two_sided(t: float, df: int) -> float:
-    """Two-sided p-value ``P(|T| > t)`` of Student's t with integer ``df`` >= 1 [-].
-
-    Abramowitz & Stegun 26.7.3 (odd df) and 26.7.4 (even df), exact finite series in
-    ``theta = atan(t / sqrt(df))``.
-    """
-    th = math.atan(abs(t) / math.sqrt(df))
-    c2, sin = math.cos(th) ** 2, math.sin(th)
-    if df % 2:  # 1 - p = (2/pi) (theta + sin cos (1 + 2/3 cos^2 + 2 4/(3 5) cos^4 + ...))
-        term, acc = 1.0, 1.0 if df > 1 else 0.0
-        for k in range(1, (df - 1) // 2):
-            term *= c2 * (2 * k) / (2 * k + 1)
-            acc += term
-        inside = 2.0 / math.pi * (th + sin * math.cos(th) * acc)
-    else:  # 1 - p = sin (1 + 1/2 cos^2 + 1 3/(2 4) cos^4 + ...)
-        term, acc = 1.0, 1.0
-        for k in range(1, df // 2):
-            term *= c2 * (2 * k - 1) / (2 * k)
-            acc += term
-        inside = sin * acc
-    return float(min(1.0, max(0.0, 1.0 - inside)))
 
 
 def _stationary(v: Array, batches: int, alpha: float, rtol: float) -> tuple[bool, float, float]:

@@ -53,6 +53,9 @@ FUZZ_LIMITS = Limits(
     max_samples=64,
     max_measurement_rows=200,
     max_calibration_evaluations=50,
+    # a generated continuum job stays a few seconds at most (the server's shutdown waits for it)
+    max_simulation_particles=2_000,
+    max_simulation_steps=2_000,
 )
 
 

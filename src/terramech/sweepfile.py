@@ -164,15 +164,25 @@ def _tractors(data: Mapping[str, Any], base: Path | None) -> dict[str, Tractor]:
 
 
 def _robot_sweep(
-    data: Mapping[str, Any], raw: Mapping[str, Any], base: Path | None, common: dict[str, Any]
+    data: Mapping[str, Any],
+    raw: Mapping[str, Any],
+    base: Path | None,
+    common: dict[str, Any],
+    rc: Any = None,
 ) -> SweepDesign:
     from terramech.cli._robot import load_robot_case
 
-    if "robot" not in data:
-        raise ParameterError('a robot sweep needs robot = "<robot case file>.toml"')
-    spec = data["robot"]
-    path = Path(spec) if base is None or Path(spec).is_absolute() else base / spec
-    rc = load_robot_case(path)
+    if rc is not None:
+        if "robot" in data:
+            raise ParameterError("give the robot case or robot (a file), not both")
+        label = rc.robot.name or rc.title or "robot"
+    else:
+        if "robot" not in data:
+            raise ParameterError('a robot sweep needs robot = "<robot case file>.toml"')
+        spec = data["robot"]
+        path = Path(spec) if base is None or Path(spec).is_absolute() else base / spec
+        rc = load_robot_case(path)
+        label = rc.robot.name or rc.title or path.stem
     terrains: Any = rc.terrain
     if "terrain" in data:
         terrains = [resolve_soil(t, base) for t in data["terrain"]]
@@ -191,7 +201,7 @@ def _robot_sweep(
         else:
             fixed[key] = float(data[key][0])
     return robot_grid(
-        {rc.robot.name or rc.title or path.stem: rc.robot},
+        {label: rc.robot},
         terrains,
         operation=fixed,
         operation_grid=axes,
@@ -211,6 +221,7 @@ def sweep_from_dict(
     where: str = "sweep case",
     base_dir: str | os.PathLike[str] | None = None,
     text: str = "",
+    robot_case: Any = None,
 ) -> SweepDesign:
     """Build a :class:`~terramech.analysis.sweep.SweepDesign` from a parsed sweep case file.
 
@@ -224,6 +235,9 @@ def sweep_from_dict(
         Directory that soil and tractor file paths are relative to.
     text : str
         The file's text, recorded in the sweep's output.
+    robot_case : RobotCase, optional
+        A robot sweep's robot case (:func:`terramech.cli._robot.robot_case_from_dict`),
+        given instead of the file ``robot`` names (the web API, which reads no files).
 
     Raises
     ------
@@ -270,7 +284,7 @@ def sweep_from_dict(
         if model == "robot":
             if design != "grid":
                 raise ParameterError("a robot sweep is a grid (design = 'grid')")
-            return _robot_sweep(data, raw, base, common)
+            return _robot_sweep(data, raw, base, common, robot_case)
         if "soil" not in data:
             raise ParameterError("a sweep needs soil (ids, files, or [[soil]] tables)")
         soils = [case_soil(v, base) for v in data["soil"]]

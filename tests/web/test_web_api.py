@@ -102,7 +102,7 @@ def test_catalogue_entry_values(client: Any) -> None:
 def test_unknown_catalogue(client: Any) -> None:
     r = client.get("/api/catalogue/engines")
     assert r.status_code == 404
-    assert "soils, tyres, wheels, tractors, materials" in r.json()["detail"]
+    assert "soils, tyres, wheels, surfaces, tractors, materials" in r.json()["detail"]
 
 
 # ----------------------------------------------------------------------------- records

@@ -204,6 +204,7 @@ class BallastRequest(_TractorBody):
     tyre_sets: bool = Field(
         True, description="also try the catalogue's other tyre sets of a catalogue tractor"
     )
+    save: bool = Field(False, description="save the result as a run (X-Run-Id header)")
 
 
 class RobotBudgetRequest(_Body):
@@ -275,7 +276,9 @@ class SweepJob(_Body):
     case: dict[str, Any] = Field(
         description="the keys of a sweep case file (docs/sweeps.md): model, soil, wheel or "
         "tyre, load, slip, options, design, sample; or model = 'tractor' with tractor, "
-        "cone_index, drawbar_force, ...; catalogue ids only, no file paths"
+        "cone_index, drawbar_force, ...; or model = 'robot' with robot = a saved robot's id "
+        "or a robot case's fields, terrain, mass, slope, speed, ...; catalogue ids only, "
+        "no file paths"
     )
 
 
@@ -693,19 +696,43 @@ def prepare_job(store: Store, req: Any, limits: Limits) -> tuple[Any, int]:
     if isinstance(req, SweepJob):
         from terramech.sweepfile import sweep_from_dict
 
-        refuse_paths(req.case, "case")
         if req.case.get("model") == "robot":
-            raise ParameterError(
-                "case.model = 'robot' sweeps read a robot case file; the web API reads no "
-                "files (run `terramech sweep`)"
-            )
-        _refuse_simulation(str(req.case.get("model")))
-        design = sweep_from_dict(req.case, where="case")
+            design = _robot_sweep_design(store, req.case)
+        else:
+            refuse_paths(req.case, "case")
+            _refuse_simulation(str(req.case.get("model")))
+            design = sweep_from_dict(req.case, where="case")
         limits.check("max_sweep_points", int(design.n_points), "sweep operating points")
         return design, int(design.n_points)
     limits.check("max_samples", req.samples, "uncertainty samples")
     case = build_case(store, req, req.model, req.options, limits)
     return case, req.samples
+
+
+def _robot_sweep_design(store: Store, case: Mapping[str, Any]) -> Any:
+    """A ``model = "robot"`` sweep whose ``robot`` is a saved robot's id or the fields of a
+    robot case (the web API reads no robot case files)."""
+    from terramech.sweepfile import sweep_from_dict
+
+    rest = dict(case)
+    spec = rest.pop("robot", None)
+    refuse_paths(rest, "case")  # terrain files and the like
+    if isinstance(spec, str) and ("/" in spec or spec.lower().endswith((".toml", ".json"))):
+        raise ParameterError(
+            f"case.robot = {spec!r} names a robot case file; the web API reads no files on "
+            "the server: give a saved robot's id or the robot case's fields"
+        )
+    if isinstance(spec, str):
+        rc = robot_case_from_request(store, spec, None)
+    elif isinstance(spec, Mapping):
+        rc = robot_case_from_request(store, None, spec)
+    else:
+        raise ParameterError(
+            f"case.robot = {spec!r}: a robot sweep needs robot = a saved robot's id or a table "
+            "of a robot case's fields (robot, wheel or tyre, terrain, operation, options; "
+            "docs/formats/robot.md)"
+        )
+    return sweep_from_dict(rest, where="case", robot_case=rc)
 
 
 def sweep_work(design: Any) -> Any:
@@ -747,6 +774,7 @@ def catalogue_ids(kind: str) -> list[str]:
         "soils": catalogue.soil_ids,
         "tyres": catalogue.tyre_ids,
         "wheels": catalogue.wheel_ids,
+        "surfaces": catalogue.surface_ids,
         "tractors": catalogue.tractor_ids,
         "materials": catalogue.material_ids,
     }[kind]()
@@ -757,6 +785,7 @@ def catalogue_entry(kind: str, cid: str) -> dict[str, Any]:
         "soils": lambda i: catalogue.soil(i).to_dict(),
         "tyres": lambda i: catalogue.tyre(i).to_dict(),
         "wheels": lambda i: catalogue.wheel(i).to_dict(),
+        "surfaces": lambda i: catalogue.surface(i).to_dict(),
         "tractors": catalogue_tractor_fields,
         "materials": catalogue.material,
     }

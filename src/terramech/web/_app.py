@@ -34,7 +34,7 @@ from terramech.web._ui import mount_ui
 
 log = logging.getLogger("terramech.web")
 
-CATALOGUE_KINDS = ("soils", "tyres", "wheels", "tractors", "materials")
+CATALOGUE_KINDS = ("soils", "tyres", "wheels", "surfaces", "tractors", "materials")
 _LOOPBACK_NAMES = ("localhost",)
 
 
@@ -580,7 +580,8 @@ def create_app(
 
     @api.post("/tractor/ballast", tags=["tractor"], summary="Ballast and inflation advice")
     def tractor_ballast(req: _api.BallastRequest) -> JSONResponse:
-        return JSONResponse(_api.jsonable(_api.tractor_ballast(store, req, limits)))
+        """``BallastAdvice.to_dict()``; with ``save``, saved as a run (X-Run-Id header)."""
+        return _saved("ballast", req, _api.tractor_ballast(store, req, limits), req.save)
 
     @api.post("/robot/budget", tags=["robot"], summary="A robot's resistance and power budget")
     def robot_budget(req: _api.RobotBudgetRequest) -> JSONResponse:

@@ -459,6 +459,7 @@ function initResults() {
   async function openRun(id) {
     const r = await api("GET", `/api/runs/${id}`);
     if (!r.ok) { showErrors(r); return; }
+    if (r.data.kind === "ballast") { location.href = `/ballast?run=${encodeURIComponent(id)}`; return; }
     if (r.data.kind !== "curve") {
       const where = { robot: "the Robot page (Saved robot runs)", simulate: "the Jobs page", uncertainty: "the Jobs page", sweep: "the Jobs page" }[r.data.kind];
       status(`A ${r.data.kind} run: ${where ? "open it on " + where : "download it as JSON from the API"} (/api/runs/${id}).`); return;
@@ -511,7 +512,8 @@ async function initCurve() {
   if (!models.ok) { showErrors(models); return; }
   const msel = $("#model-select");
   for (const m of models.data) msel.append(el("option", { value: m.name, text: `${m.name} (${m.family})` }));
-  await fillPicker($("#soil-select"), [["My soils", await mine("soils")], ["Catalogue soils", await cat("soils")]], last.soil_id);
+  await fillPicker($("#soil-select"), [["My soils", await mine("soils")], ["Catalogue soils", await cat("soils")],
+    ["Catalogue rigid surfaces (rigid_on_rigid, flexible_on_rigid)", (await cat("surfaces")).map(([id, t]) => [id, `${t} (${id})`])]], last.soil_id);
   await fillPicker($("#gear-select"), [["Rigid wheel", [["", "rigid wheel: radius and width below"]]], ["My tyres", await mine("tyres")],
     ["Catalogue tyres", await cat("tyres")], ["Catalogue wheels", await cat("wheels")]], last.gear_id || "");
   msel.value = last.model;
@@ -1092,7 +1094,8 @@ async function initRobot() {
       ["My tyres", (await mine("tyres")).map(([id, t]) => ["mytyre:" + id, t])],
       ["Catalogue tyres", (await cat("tyres")).map(([id, t]) => ["tyre:" + id, t])]], wsel.value);
     await fillPicker(tsel, [["My soils", (await mine("soils")).map(([id, t]) => ["mysoil:" + id, t])],
-      ["Catalogue soils", (await cat("soils")).map(([id, t]) => ["soil:" + id, `${t} (${id})`])]], tsel.value);
+      ["Catalogue soils", (await cat("soils")).map(([id, t]) => ["soil:" + id, `${t} (${id})`])],
+      ["Catalogue rigid surfaces", (await cat("surfaces")).map(([id, t]) => ["surface:" + id, `${t} (${id})`])]], tsel.value);
   }
   await pickers();
   await fillPicker(rsel, [["My robots", await mine("robots")]]);
@@ -1326,6 +1329,29 @@ async function initRobot() {
 }
 
 /* ------------------------------------------------------------------ Ballast */
+/* the advice's tables as one CSV: a '# title' line, a header with units and the rows of each */
+const BALLAST_TABLES = [
+  ["summary", null, [["drawbar_force", "N"], ["slip_now", "-"], ["band_low", "-"], ["band_high", "-"], ["max_drawbar_force", "N"], ["shortfall", "N"], ["max_ballast", "kg"], ["verdict", ""]]],
+  ["ballast placements", "options", [["placement", ""], ["ballast", "kg"], ["rear_slip", "-"], ["front_load", "N"], ["ballast_to_reach", "kg"], ["max_drawbar_force", "N"]]],
+  ["pressure settings", "pressures", [["setting", ""], ["front", "Pa"], ["rear", "Pa"], ["rear_slip", "-"], ["front_slip", "-"], ["tractive_efficiency", "-"], ["fuel_rate", "L/h"], ["speed", "m/s"], ["max_drawbar_force", "N"]]],
+  ["tyre sets", "tyre_sets", [["tractor", ""], ["setting", ""], ["front_tyre", ""], ["rear_tyre", ""], ["max_drawbar_force", "N"], ["rear_slip", "-"], ["reaches", ""]]],
+];
+function csvCell(v) {
+  if (v === null || v === undefined) return "";
+  const t = typeof v === "object" ? JSON.stringify(v) : String(v);
+  return /[",\n]/.test(t) ? `"${t.replace(/"/g, '""')}"` : t;
+}
+function ballastCSV(a) {
+  const out = [];
+  for (const [title, key, cols] of BALLAST_TABLES) {
+    const rows = key ? a[key] || [] : [{ ...a, band_low: a.band[0], band_high: a.band[1] }];
+    if (!rows.length) continue;
+    if (out.length) out.push("");
+    out.push(`# ${title}`, cols.map(([k, u]) => (u ? `${k} [${u}]` : k)).join(","));
+    rows.forEach((r) => out.push(cols.map(([k]) => csvCell(r[k])).join(",")));
+  }
+  return out.join("\n") + "\n";
+}
 async function initBallast() {
   const form = $("#ballast-form");
   const sel = $("#tractor-select");
@@ -1335,6 +1361,7 @@ async function initBallast() {
   if (last) { fillForm(form, last); if (last.band) { $("[name=band_low]").value = last.band[0]; $("[name=band_high]").value = last.band[1]; } }
   let res = null;
   $("#download-json").addEventListener("click", () => res && download("terramech-ballast.json", JSON.stringify(res, null, 2), "application/json"));
+  $("#download-csv").addEventListener("click", () => res && download("terramech-ballast.csv", ballastCSV(res), "text/csv"));
   const div = $("#plot");
   pngButton($("#download-png"), div, "terramech-ballast");
   $("#run-ballast").addEventListener("click", (ev) => busy(ev.target, async () => {
@@ -1342,7 +1369,7 @@ async function initBallast() {
     const { band_low, band_high, ...body } = f;
     if (band_low !== undefined || band_high !== undefined) body.band = [band_low, band_high];
     status("Working out the ballast…");
-    const r = await api("POST", "/api/tractor/ballast", body);
+    const r = await api("POST", "/api/tractor/ballast", $("#save-check").checked ? { ...body, save: true } : body);
     if (!r.ok) {
       showErrors(r, form);
       // the band is two inputs here: its refusal goes next to the first
@@ -1352,8 +1379,36 @@ async function initBallast() {
     }
     clearErrors(form); store.set("ballast-case", body);
     res = r.data; showBallast(res);
-    status("Done: " + res.verdict);
+    const rid = r.headers.get("X-Run-Id");
+    status((rid ? `Saved as run ${rid}. ` : "") + "Done: " + res.verdict);
+    if (rid) listRuns();
   }));
+  async function listRuns() {
+    const r = await api("GET", "/api/runs");
+    const w = $("#runs"); w.innerHTML = "";
+    if (!r.ok) { showErrors(r); return; }
+    const runs = r.data.filter((x) => x.kind === "ballast");
+    if (!runs.length) { w.append(el("p", { class: "hint", text: "No saved ballast runs yet (tick 'Save as a run' and advise)." })); return; }
+    w.append(table(runs, [["created_at", "saved"], ["tractor", "tractor"], ["drawbar", "drawbar force"], ["open", ""]], {
+      text: ["created_at", "tractor", "drawbar"],
+      cell: (run, k) => (k === "open" ? el("td", {}, el("button", { type: "button", class: "secondary", text: "Open", onclick: () => openRun(run.id) }))
+        : k === "tractor" ? el("td", { class: "text", text: (run.inputs && run.inputs.tractor_id) || "" })
+        : k === "drawbar" ? el("td", { class: "text", text: fmt(run.inputs && run.inputs.drawbar) })
+        : k === "created_at" ? el("td", { class: "text", text: run.created_at.slice(0, 19).replace("T", " ") }) : null),
+    }));
+  }
+  async function openRun(id) {
+    const r = await api("GET", `/api/runs/${id}`);
+    if (!r.ok) { showErrors(r); return; }
+    const { save, band, ...inputs } = r.data.inputs;
+    fillForm(form, inputs);
+    if (band) { $("[name=band_low]").value = band[0]; $("[name=band_high]").value = band[1]; }
+    clearErrors(form); res = r.data.result; showBallast(res);
+    status(`Opened run ${id} (terramech ${r.data.terramech_version}): ${res.verdict}`);
+  }
+  const wanted = new URLSearchParams(location.search).get("run");
+  await listRuns();
+  if (wanted) await openRun(wanted);
   function showBallast(a) {
     $("#result-card").hidden = false;
     $("#verdict").textContent = a.verdict;

@@ -19,6 +19,7 @@ slip (-inf) is ``null`` with the reason "locked wheel".
 
 from __future__ import annotations
 
+import contextvars
 import copy
 import csv
 import math
@@ -198,6 +199,38 @@ def _null_reason(name: str, kind: str, locked: bool, notes: bool) -> str:
     return f"{name} has no finite value at this point ({kind}){see}"
 
 
+#: Quantities whose arrays the model building a curve hands over (see :func:`_adopting`).
+_OWNED: contextvars.ContextVar[frozenset[str]] = contextvars.ContextVar(
+    "terramech_curve_owned", default=frozenset()
+)
+
+
+def _frozen(value: Any, shape: tuple[int, ...], owned: bool) -> NDArray[np.float64]:
+    """``value`` as a read-only float array of ``shape``: a copy, unless ``owned`` and already
+    a float64 array of that shape (then the array itself, made read-only)."""
+    owned = owned and isinstance(value, np.ndarray) and value.dtype == np.float64
+    if owned and value.shape == shape:
+        value.setflags(write=False)
+        return value
+    arr = np.broadcast_to(np.asarray(value, dtype=float), shape).copy()
+    arr.setflags(write=False)
+    return arr
+
+
+def _adopting(owned: frozenset[str], **fields: Any) -> TractionCurve:
+    """A :class:`TractionCurve` that takes the arrays of the quantities named in ``owned``
+    (``QUANTITIES`` keys, ``motion_resistance_<component>``) as they are instead of copying
+    them: for a model whose arrays are its own fresh results, referenced nowhere else (the
+    copies cost about a tenth of a compiled ``wong_reece`` call on a 20 x 1000 grid: fresh
+    memory, page faults). Never for arrays a caller passed in (``slip``, ``load``). The
+    arrays are made read-only as every curve's are; the checks are the same."""
+    token = _OWNED.set(owned)
+    try:
+        return TractionCurve(**fields)
+    finally:
+        _OWNED.reset(token)
+
+
 @dataclass(frozen=True, eq=False)
 class TractionCurve:
     """Traction performance of one running gear on one soil over a range of slip.
@@ -257,17 +290,15 @@ class TractionCurve:
 
     def __post_init__(self) -> None:
         shape = np.broadcast_shapes(np.shape(self.slip), np.shape(self.load))
+        owned = _OWNED.get()
         for name in QUANTITIES:
             if name in ("tractive_efficiency",) or name.endswith("_ratio"):
                 continue
-            arr = np.broadcast_to(np.asarray(getattr(self, name), dtype=float), shape).copy()
-            arr.setflags(write=False)
+            arr = _frozen(getattr(self, name), shape, name in owned)
             object.__setattr__(self, name, arr)
         comps = {}
         for k, v in self.resistance_components.items():
-            a = np.broadcast_to(np.asarray(v, dtype=float), shape).copy()
-            a.setflags(write=False)
-            comps[k] = a
+            comps[k] = _frozen(v, shape, f"motion_resistance_{k}" in owned)
         object.__setattr__(self, "resistance_components", comps)
         traf = (
             np.ones(shape, dtype=bool)

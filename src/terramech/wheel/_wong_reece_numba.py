@@ -43,7 +43,7 @@ from typing import Any
 import numba
 import numpy as np
 
-__all__ = ["arc_sums", "solve", "solve_all"]
+__all__ = ["arc_sums", "finish", "solve", "solve_all"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -733,6 +733,65 @@ def solve_parallel(
             (blk + 1) * npt // blocks, theta1, out, status,
         )  # fmt: skip
     return theta1, out, status
+
+
+@numba.njit(cache=True, nogil=True)
+def finish(
+    u: np.ndarray,
+    sums: np.ndarray,
+    ratio: np.ndarray,
+    slip: np.ndarray,
+    radius: float,
+    width: float,
+    sqrt_rebound: float,
+) -> np.ndarray:
+    """The curve's arrays from the solved u = 1 - cos(theta_1) and arc sums, in one pass.
+
+    The same operations, in the same order, as the numpy lines of ``wong_reece`` after the
+    solve (``entry_angle``, ``_Arc.angles``, the forces from the sums, the contact length,
+    the slip index), so the same numbers where numpy's arcsin and sin are the C library's,
+    as ``math``'s are (x86-64 without AVX-512; within a unit of the last place otherwise);
+    one pass over the points instead of about fifteen, one block of memory instead of
+    fifteen arrays. Rows: entry angle, exit angle, maximum-stress angle
+    [rad], sinkage, contact length [m], torque [N m], gross traction, compaction,
+    shear inclination, motion resistance, net traction [N], slip index [m].
+    """
+    npt = u.size
+    out = np.empty((12, npt))
+    b_r = width * radius
+    torque_scale = b_r * radius
+    for p in range(npt):
+        th1 = 2.0 * math.asin(math.sqrt(0.5 * u[p]))
+        if sqrt_rebound > 0.0:
+            th2 = -2.0 * math.asin(sqrt_rebound * math.sin(0.5 * th1))
+            sin2 = math.sin(th2)
+        else:
+            th2 = -0.0 * abs(th1)
+            sin2 = th2
+        # np.minimum(np.maximum(., 0), theta_1) as numpy takes them: the second operand
+        # where the two are equal (signed zeros), the first where it is NaN
+        th_m = ratio[p] * th1
+        if not (th_m > 0.0 or math.isnan(th_m)):
+            th_m = 0.0
+        if not (th_m < th1 or math.isnan(th_m)):
+            th_m = th1
+        compaction = b_r * sums[p, 3]
+        inclination = b_r * sums[p, 4]
+        gross = b_r * sums[p, 2]
+        resistance = compaction + inclination
+        out[0, p] = th1
+        out[1, p] = th2
+        out[2, p] = th_m
+        out[3, p] = radius * u[p]
+        out[4, p] = radius * (math.sin(th1) - sin2)
+        out[5, p] = torque_scale * sums[p, 1]
+        out[6, p] = gross
+        out[7, p] = compaction
+        out[8, p] = inclination
+        out[9, p] = resistance
+        out[10, p] = gross - resistance
+        out[11, p] = radius * (1.0 - slip[p])
+    return out
 
 
 #: |g| at which the compiled solver takes its last Newton step without another pass: the

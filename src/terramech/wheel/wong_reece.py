@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from terramech._numerics import bracketed_root, gauss_legendre_unit
-from terramech.curve import TractionCurve
+from terramech.curve import TractionCurve, _adopting
 from terramech.errors import ParameterError, SoilCapacityError
 from terramech.kinematics import (
     ZeroCondition,
@@ -99,6 +99,34 @@ def _option_number(name: str, value: Any, *, lo: float, hi: float, hi_open: bool
     return v
 
 
+def _power_of(base: float, n: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``base ** n``; where every exponent is the same (no slip-dependent exponent), one
+    power broadcast instead of one per point: the same numbers where numpy's power is the
+    C library's pow, as Python's is (x86-64 without AVX-512); within a unit of the last
+    place otherwise."""
+    if n.size and np.all(n == n.flat[0]):
+        return np.full(n.shape, base ** float(n.flat[0]))
+    return np.asarray(base**n)
+
+
+#: The quantities :func:`wong_reece` computes into arrays of its own, which its curve takes
+#: without a copy (``slip`` and ``load`` are the caller's and are copied).
+_FRESH = frozenset(
+    (
+        "sinkage",
+        "contact_length",
+        "gross_traction",
+        "motion_resistance",
+        "net_traction",
+        "torque",
+        "rolling_radius",
+        "slip_index",
+        "motion_resistance_compaction",
+        "motion_resistance_shear_inclination",
+    )
+)
+
+
 def _smoothstep(t: NDArray[np.float64]) -> NDArray[np.float64]:
     """phi(t) = t^4 (35 - 84 t + 70 t^2 - 20 t^3): 0 -> 0, 1 -> 1, phi ~ 35 t^4 at both ends."""
     return t**4 * (35.0 + t * (-84.0 + t * (70.0 - 20.0 * t)))
@@ -140,7 +168,10 @@ class _Arc:
         """Exit angle theta_2 and maximum-stress angle theta_m for entry angles theta_1."""
         # 1 - cos(theta_2) = lambda (1 - cos(theta_1)), written with half angles so that
         # small angles keep their precision: sin(theta_2 / 2) = sqrt(lambda) sin(theta_1 / 2).
-        theta2 = -2.0 * np.arcsin(self.sqrt_rebound * np.sin(0.5 * theta1))
+        if self.sqrt_rebound > 0.0:
+            theta2 = -2.0 * np.arcsin(self.sqrt_rebound * np.sin(0.5 * theta1))
+        else:  # what the line above gives for finite theta_1 >= 0: -2 arcsin(0) = -0.0
+            theta2 = -0.0 * np.abs(theta1)
         # theta_m in [0, theta_1]: a stress peak behind the lowest point would let the
         # rebounding soil push the wheel forward (negative compaction work, energy from a
         # passive soil); the caller refuses ratios >= 1 (no normal stress at all)
@@ -570,7 +601,8 @@ def wong_reece(
                 f"soil {soil.label!r}: k_c / b + k_phi must be > 0 for width b = {b:g} m, "
                 f"got {k_eq:g} (k_c = {soil.k_c:g}, k_phi = {soil.k_phi:g})"
             )
-        stress_scale = k_eq * R**n  # sigma = k_eq (R (cos - cos))^n
+        r_pow_n = _power_of(R, n)
+        stress_scale = k_eq * r_pow_n  # sigma = k_eq (R (cos - cos))^n
     else:
         soil.require(
             "reece_k_c",
@@ -597,7 +629,8 @@ def wong_reece(
                 f"soil {soil.label!r}: c k'_c + gamma b k'_phi must be > 0 for width "
                 f"b = {b:g} m, got {numerator:g}"
             )
-        stress_scale = numerator * (R / b) ** n
+        stress_scale = numerator * _power_of(R / b, n)
+        r_pow_n = None
 
     arc = _Arc.build(
         NODES_PER_PANEL,
@@ -643,7 +676,7 @@ def wong_reece(
     # A first guess from Bekker's closed form z0 = [3 W / ((3 - n) k_eq b sqrt(D))]^(2/(2n+1))
     # (normal stress only, small sinkage), evaluated in the same call as the capacity.
     n_g = np.minimum(n, 2.5)
-    k_b = stress_scale / R**n * b
+    k_b = stress_scale / (_power_of(R, n) if r_pow_n is None else r_pow_n) * b
     with np.errstate(over="ignore", divide="ignore"):
         z_guess = (3.0 * w_load / ((3.0 - n_g) * k_b * math.sqrt(2.0 * R))) ** (
             2.0 / (2.0 * n_g + 1.0)
@@ -656,9 +689,11 @@ def wong_reece(
         # continuation along the points; None for any point it leaves to the numpy path
         threads = os.environ.get(NUMBA_ENV, "").strip().lower() == "parallel"
         solved = kernel.solve_all(target, u_guess, *params, *constants, s_w, parallel=threads)
+    rows = None
     if solved is not None:
+        # the curve's arrays in one compiled pass (the numbers of the numpy lines below)
         u, sums = solved
-        theta1 = entry_angle(u)
+        rows = kernel.finish(u, sums, ratio, s, R, b, math.sqrt(lam))
     else:
         with np.errstate(under="ignore"):
             f_guess = signed_root(vertical(entry_angle(u_guess), *params) / target, power)
@@ -706,8 +741,6 @@ def wong_reece(
                 sums = kernel.arc_sums(theta1, *params, *constants, True)
             else:
                 weight, cos_t, sin_t, sigma, tau = arc.stresses(theta1, *params)
-    theta2, theta_m = arc.angles(theta1, ratio)
-
     bR = b * R
     axes = (1, 2, 3)
     # Forward shear (tau > 0) acting along the inclined rim: its torque-equivalent force T/R
@@ -716,20 +749,29 @@ def wong_reece(
     # braking force it gives, and T/R overstates it by the same kind of term, which is not a
     # resistance (counted there it was negative, MR < 0 at the locked wheel with rebound); so
     # the gross traction takes the horizontal part of the rearward shear.
-    if kernel is not None:
-        torque = bR * R * sums[:, 1]
-        gross = bR * sums[:, 2]
-        compaction = bR * sums[:, 3]
-        inclination = bR * sums[:, 4]
+    if rows is not None:  # kernel.finish did the lines below
+        theta1, theta2, theta_m, sinkage, contact_length = rows[:5]
+        torque, gross, compaction, inclination, resistance, net, slip_index = rows[5:]
     else:
-        torque = bR * R * np.sum(weight * tau, axis=axes)
-        tau_fwd = np.maximum(tau, 0.0)
-        tau_back = np.minimum(tau, 0.0)
-        gross = bR * np.sum(weight * (tau_fwd + tau_back * cos_t), axis=axes)
-        compaction = bR * np.sum(weight * sigma * sin_t, axis=axes)
-        inclination = bR * np.sum(weight * tau_fwd * (1.0 - cos_t), axis=axes)
-    resistance = compaction + inclination
-    sinkage = R * u
+        theta2, theta_m = arc.angles(theta1, ratio)
+        if kernel is not None:
+            torque = bR * R * sums[:, 1]
+            gross = bR * sums[:, 2]
+            compaction = bR * sums[:, 3]
+            inclination = bR * sums[:, 4]
+        else:
+            torque = bR * R * np.sum(weight * tau, axis=axes)
+            tau_fwd = np.maximum(tau, 0.0)
+            tau_back = np.minimum(tau, 0.0)
+            gross = bR * np.sum(weight * (tau_fwd + tau_back * cos_t), axis=axes)
+            compaction = bR * np.sum(weight * sigma * sin_t, axis=axes)
+            inclination = bR * np.sum(weight * tau_fwd * (1.0 - cos_t), axis=axes)
+        resistance = compaction + inclination
+        net = gross - resistance
+        sinkage = R * u
+        # sin(theta_2) is theta_2 itself (-0.0) without rebound
+        contact_length = R * (np.sin(theta1) - (np.sin(theta2) if lam > 0.0 else theta2))
+        slip_index = slip_index_from_travel_reduction(s, R)
 
     def grid(x: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.reshape(x, shape)
@@ -742,18 +784,19 @@ def wong_reece(
         notes.append(
             "maximum-stress angle clipped to the lowest point (c1 + c2 s_w < 0) at some points"
         )
-    return TractionCurve(
+    return _adopting(
+        _FRESH,
         model="wong_reece",
         slip=np.reshape(s, shape),
         load=np.reshape(w_load, shape),
         sinkage=grid(sinkage),
-        contact_length=grid(R * (np.sin(theta1) - np.sin(theta2))),
+        contact_length=grid(contact_length),
         gross_traction=grid(gross),
         motion_resistance=grid(resistance),
-        net_traction=grid(gross - resistance),
+        net_traction=grid(net),
         torque=grid(torque),
         rolling_radius=np.full(shape, R),
-        slip_index=grid(slip_index_from_travel_reduction(s, R)),
+        slip_index=grid(slip_index),
         zero_condition=ZeroCondition(R, "rigid wheel radius (geometric)"),
         resistance_components={
             "compaction": grid(compaction),

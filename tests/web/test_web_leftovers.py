@@ -165,3 +165,64 @@ def test_robot_sweep_job_over_the_sweep_limit(tmp_path: Any) -> None:
         r = c.post("/api/jobs", json={"kind": "sweep", "case": case})
         assert r.status_code == 422
         assert "max_sweep_points" in r.json()["detail"] and "11" in r.json()["detail"]
+
+
+# ----------------------------------------------------------------------------- simulation
+def _tiny() -> dict[str, Any]:
+    from test_web_robot_simulate import TINY
+
+    return dict(TINY)
+
+
+def test_cancelled_simulation_process_is_gone_at_once(db_url: str) -> None:
+    import multiprocessing
+
+    # 1,440 particles and 4,102 steps: about a minute here
+    long = {**_tiny(), "bed": [6.0, 0.15], "roll_distance": 5.0}
+    with make_client(db_url) as c:
+        jid = c.post("/api/jobs", json=long).json()["id"]
+        t0 = time.monotonic()
+        while not multiprocessing.active_children() and time.monotonic() - t0 < 20:
+            time.sleep(0.05)
+        assert multiprocessing.active_children(), "the simulation runs in a process"
+        time.sleep(0.3)
+        t1 = time.monotonic()
+        assert c.delete(f"/api/jobs/{jid}").json()["status"] == "cancelled"
+        while multiprocessing.active_children() and time.monotonic() - t1 < 5:
+            time.sleep(0.02)
+        assert not multiprocessing.active_children()
+        assert time.monotonic() - t1 < 2.0  # POLL_S (0.2 s) and the terminate
+        assert c.get(f"/api/jobs/{jid}").json()["status"] == "cancelled"
+
+
+def _tiny_size(**change: Any) -> tuple[Any, dict[str, Any]]:
+    from terramech.web._limits import Limits
+    from terramech.web._simulate import SimulateJob, prepare_simulation
+
+    req = SimulateJob(**{**_tiny(), **change})
+    size, _ = prepare_simulation(req, Limits())
+    return req, size
+
+
+def test_a_simulation_refused_in_its_process_fails_the_job_with_the_message() -> None:
+    from terramech.errors import TerramechError
+    from terramech.web._simulate import simulation_work
+
+    req, size = _tiny_size()
+    size = {**size, "load": -5.0}  # past the checks before queueing: refused by the run
+    with pytest.raises(TerramechError, match="load"):
+        simulation_work(size, req)({}, lambda done, total: None)
+
+
+def test_a_simulation_process_whose_server_is_gone_ends() -> None:
+    import multiprocessing
+
+    from terramech.web._simulate import _simulation_process
+
+    # about a minute to run whole: it ends at its first progress call
+    req, size = _tiny_size(bed=[6.0, 0.15], roll_distance=5.0)
+    mine, theirs = multiprocessing.Pipe(duplex=False)
+    mine.close()  # the server is gone: the first progress send breaks the pipe
+    t0 = time.monotonic()
+    _simulation_process(size, req, theirs)  # returns (no exception, no result computed)
+    assert time.monotonic() - t0 < 5.0

@@ -5,14 +5,17 @@ rolls a rigid wheel over a 2D plane-strain MPM soil bin. Before the job is queue
 worked out exactly as the simulation will make it (particles of the bed and time steps of the
 schedule, :func:`simulation_size`) and checked against the server's limits
 ``max_simulation_particles`` and ``max_simulation_steps``; so a request cannot start a run of
-hours. The job reports its progress in time steps and stops at the simulation's next progress
-call once cancelled (every 1/400 of the run). No file is read or written: checkpoints,
+hours. The job runs in a process of its own (forked from a fork server), reports its progress
+in time steps and is terminated at once when cancelled (the simulation itself calls back
+only every 1/400 of the run). No file is read or written: checkpoints,
 restarts and snapshots are the command line's.
 """
 
 from __future__ import annotations
 
 import math
+import multiprocessing
+import traceback
 import warnings
 from typing import Any, Literal
 
@@ -21,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from terramech import catalogue
 from terramech._validation import check_range
-from terramech.errors import ParameterError
+from terramech.errors import ParameterError, TerramechError
 from terramech.units import parse_quantity
 from terramech.web._limits import Limits
 
@@ -30,6 +33,8 @@ __all__ = ["SimulateJob", "prepare_simulation", "simulation_size", "simulation_w
 Quantity = float | str
 #: rows of the time histories kept in the run (the plot's; the steady means use them all)
 HISTORY_ROWS = 600
+#: how often a simulation job looks whether it was cancelled [s]
+POLL_S = 0.2
 #: the histories kept, with their units (terramech.continuum.wheel.HISTORY_UNITS)
 HISTORY_KEPT = (
     "time",
@@ -202,50 +207,126 @@ def prepare_simulation(req: SimulateJob, limits: Limits) -> tuple[dict[str, Any]
 
 
 def simulation_work(size: dict[str, Any], req: SimulateJob) -> Any:
-    """The job's work: run the simulation and return what ``terramech simulate --format
-    json`` gives, the warnings it raised, the planned size and the histories (at most
-    :data:`HISTORY_ROWS` rows) for a plot."""
+    """The job's work: run the simulation in a process of its own and return what
+    ``terramech simulate --format json`` gives, the warnings it raised, the planned size and
+    the histories (at most :data:`HISTORY_ROWS` rows) for a plot.
+
+    The simulation calls back its progress every 1/400 of the run (seconds apart at
+    20,000 particles), so a thread could stop only then; its own process stops as soon as
+    the job is cancelled (terminated; checked every :data:`POLL_S` seconds)."""
 
     def work(_inputs: dict[str, Any], progress: Any) -> dict[str, Any]:
-        from terramech.cli._simulate import _json_result, _steady
-        from terramech.continuum.fast import quiet_warp
-        from terramech.continuum.wheel import HISTORY_UNITS, simulate_wheel
-
-        steps = size["steps"]
-
-        def report(t: float, t_end: float) -> None:
-            done = steps if t_end <= 0 else min(steps, round(steps * t / t_end))
-            progress(done, steps)
-
-        if req.solver != "reference":
-            quiet_warp()
-        # the warnings of this run go into its result (Python's warnings machinery is one
-        # for the process: a warning of another thread during the run is listed with it)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            run = simulate_wheel(
-                req.material,
-                load=size["load"],
-                slip=req.slip,
-                beta_policy=req.beta_policy,
-                progress=report,
-                **size["geometry"],
-            )
-            stats, st = _steady(run)
-        out = _json_result(run, stats, st, req.slip, req.slip, "s296", req.beta_policy, False)
-        seen: set[str] = set()
-        out["warnings"] = []
-        for w in caught:
-            text = str(w.message)
-            if text not in seen:
-                seen.add(text)
-                out["warnings"].append({"category": w.category.__name__, "message": text})
-        h = run.history
-        n = int(np.asarray(h["time"]).size)
-        pick = np.unique(np.linspace(0, n - 1, min(n, HISTORY_ROWS)).round().astype(int))
-        out["history"] = {k: np.asarray(h[k], dtype=float)[pick] for k in HISTORY_KEPT if k in h}
-        out["history_units"] = {k: HISTORY_UNITS.get(k, "-") for k in out["history"]}
-        out["planned"] = {k: size[k] for k in ("particles", "steps", "dt", "t_end", "bed")}
-        return out
+        ctx = _context()
+        mine, theirs = ctx.Pipe(duplex=False)
+        proc = ctx.Process(target=_simulation_process, args=(size, req, theirs), daemon=True)
+        proc.start()
+        theirs.close()
+        done = 0
+        try:
+            while True:
+                if not mine.poll(POLL_S):
+                    progress(done, size["steps"])  # raises Cancelled once cancelled
+                    continue
+                try:
+                    what, *rest = mine.recv()
+                except EOFError:
+                    proc.join(5)
+                    raise RuntimeError(
+                        f"the simulation process ended without a result (exit code {proc.exitcode})"
+                    ) from None
+                if what == "progress":
+                    done = int(rest[0])
+                    progress(done, size["steps"])
+                elif what == "done":
+                    return dict(rest[0])
+                elif what == "failed":
+                    raise TerramechError(str(rest[0]))
+                else:
+                    raise RuntimeError(f"the simulation process failed:\n{rest[0]}")
+        finally:
+            mine.close()
+            if proc.is_alive():
+                proc.terminate()
+                proc.join(5)
+                if proc.is_alive():
+                    proc.kill()
+            proc.join()
 
     return work
+
+
+#: what the fork server imports once, so that each simulation's process starts at once
+_PRELOAD = [
+    "terramech.web._simulate",
+    "terramech.continuum.wheel",
+    "terramech.continuum.fast",
+    "terramech.cli._simulate",
+]
+
+
+def _context() -> Any:
+    """The processes' start method: a fork of a fork server that has the simulation's
+    modules imported (fast to start, and no fork of the threaded server); spawn where
+    there is no fork server (Windows)."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(_PRELOAD)
+    return ctx
+
+
+def _simulation_process(size: dict[str, Any], req: SimulateJob, conn: Any) -> None:
+    """The child process of a simulation job: progress, then the result or the error, sent
+    on ``conn``. A server gone (killed) breaks the pipe: the next progress send ends it."""
+    try:
+        conn.send(("done", _simulate(size, req, lambda d: conn.send(("progress", d)))))
+    except TerramechError as exc:
+        conn.send(("failed", str(exc)))
+    except (BrokenPipeError, EOFError, KeyboardInterrupt):
+        return
+    except BaseException:  # the parent logs it as an internal error
+        conn.send(("crashed", traceback.format_exc()))
+    finally:
+        conn.close()
+
+
+def _simulate(size: dict[str, Any], req: SimulateJob, sent: Any) -> dict[str, Any]:
+    """One simulation job's run (in its process); ``sent(done)`` gets the steps done."""
+    from terramech.cli._simulate import _json_result, _steady
+    from terramech.continuum.fast import quiet_warp
+    from terramech.continuum.wheel import HISTORY_UNITS, simulate_wheel
+
+    steps = size["steps"]
+
+    def report(t: float, t_end: float) -> None:
+        sent(steps if t_end <= 0 else min(steps, round(steps * t / t_end)))
+
+    if req.solver != "reference":
+        quiet_warp()
+    # the warnings of this run go into its result (the process runs this run only)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        run = simulate_wheel(
+            req.material,
+            load=size["load"],
+            slip=req.slip,
+            beta_policy=req.beta_policy,
+            progress=report,
+            **size["geometry"],
+        )
+        stats, st = _steady(run)
+    out = _json_result(run, stats, st, req.slip, req.slip, "s296", req.beta_policy, False)
+    seen: set[str] = set()
+    out["warnings"] = []
+    for w in caught:
+        text = str(w.message)
+        if text not in seen:
+            seen.add(text)
+            out["warnings"].append({"category": w.category.__name__, "message": text})
+    h = run.history
+    n = int(np.asarray(h["time"]).size)
+    pick = np.unique(np.linspace(0, n - 1, min(n, HISTORY_ROWS)).round().astype(int))
+    out["history"] = {k: np.asarray(h[k], dtype=float)[pick] for k in HISTORY_KEPT if k in h}
+    out["history_units"] = {k: HISTORY_UNITS.get(k, "-") for k in out["history"]}
+    out["planned"] = {k: size[k] for k in ("particles", "steps", "dt", "t_end", "bed")}
+    return out

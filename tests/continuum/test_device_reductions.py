@@ -49,7 +49,7 @@ def test_device_sums_equal_the_host_sums_on_the_same_state(monkeypatch):
     pre, pre2 = before
     sums, bins = sim.contact_sums(pre)
     assert sums[11] == row[20] and sums[15] == row[25]  # node counts: exact
-    fast3d._advance_from_sums(pre, sim.time, sim.dt, sim.damping, sums, bins)
+    pre.advance_sums(sim.time, sim.dt, sim.damping, sums, bins)
     dev = np.array(pre._rows[-1])
     assert np.isnan(dev[21])  # the floor force: record_walls's
     forces = [7, 8, 9, 11, 12, 13, 14, 15, 16, 17, 18, 22, 23, 24]  # [N], [N m]

@@ -48,7 +48,6 @@ was available to this stage.
 """
 
 import importlib
-import math
 from functools import cache
 from typing import Any
 
@@ -459,7 +458,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     kernels = {"p2g": _kernel(wp, p2g, 3), "grid": _kernel(wp, grid, 3), "g2p": _kernel(wp, g2p, 3)}
 
     def contact_sums(gfn, gft, gkind, dx, cx, cy, pi, scale, nb, sums, bins):  # pragma: no cover
-        """The sums of :meth:`RigidWheel3D.advance` over the contact nodes (see _SUMS)."""
+        """The sums of ``RigidWheel.contact_sums`` over the contact nodes (see _SUMS)."""
         i, j, k = wp.tid()
         kind = gkind[i, j, k]
         if kind == 0:
@@ -513,18 +512,15 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     return wp, kernels
 
 
-#: The entries of :meth:`WarpMPM3D.contact_sums`'s first array, in order: force of the soil
-#: on the half wheel x, y [N], torque about the axle [N m], the normal and tangential x, y
-#: sums, the positive and negative parts of the normal and tangential x forces [N], the
-#: contact nodes [-], the normal and tangential z sums [N], the side face's tangential x sum
-#: [N] and nodes [-], the rim nodes' largest and smallest x [m], largest angle [rad], nodes [-].
+#: The entries of :meth:`WarpMPM3D.contact_sums`'s first array, in the order of
+#: :meth:`RigidWheel.contact_sums <terramech.continuum.wheel.RigidWheel.contact_sums>`.
 _SUMS = 20
 _SUMS_START = np.array([0.0] * 16 + [-np.inf, np.inf, -np.inf, 0.0])
 
 
 #: What :class:`WarpMPM3D` reads from a body (the
 #: :class:`~terramech.continuum.wheel3d.RigidWheel3D`).
-_BODY_API = ("advance", "kernel_parameters", "face", "plane")
+_BODY_API = ("advance", "advance_sums", "kernel_parameters", "face", "plane")
 
 
 class WarpMPM3D(_HostStepper):
@@ -651,7 +647,8 @@ class WarpMPM3D(_HostStepper):
         :meth:`~terramech.continuum.wheel.RigidWheel.kernel_parameters`), and the wheel then
         sums the per-node forces and advances itself in Python
         (:meth:`RigidWheel3D.advance <terramech.continuum.wheel3d.RigidWheel3D.advance>`),
-        as in the reference.
+        as in the reference; with device reductions from the device's sums
+        (:meth:`~terramech.continuum.wheel.RigidWheel.advance_sums`).
 
         Raises
         ------
@@ -672,7 +669,7 @@ class WarpMPM3D(_HostStepper):
         for body in self.bodies:
             if self.reductions == "device":
                 self._pre = (body.entry_angle, body.rotation, body.travel, body.c.copy())
-                _advance_from_sums(body, t, dt, self.damping, *self.contact_sums(body))
+                body.advance_sums(t, dt, self.damping, *self.contact_sums(body))
             else:
                 idx, fn, ft, face = self._contact_nodes()
                 body.advance(t, dt, self.damping, self.nodes[idx], fn, ft, face)
@@ -698,13 +695,10 @@ class WarpMPM3D(_HostStepper):
 
         Returns
         -------
-        sums : ndarray (20,)
-            The sums :meth:`RigidWheel3D.advance
-            <terramech.continuum.wheel3d.RigidWheel3D.advance>` forms from the per-node
-            forces, in the order of ``_SUMS``'s comment (forces [N], torque [N m], counts,
-            the rim's x extent [m] and largest angle [rad]; +-inf where it has no node).
-        bins : ndarray (4 nb,)
-            The rim-node forces binned by angle as ``RigidWheel._bin`` bins them [N].
+        sums, bins : ndarray (20,), ndarray (4 nb,)
+            The sums and binned rim forces :meth:`RigidWheel.contact_sums
+            <terramech.continuum.wheel.RigidWheel.contact_sums>` forms from the per-node
+            forces, in its order (the half wheel's forces [N]).
         """
         wp, nb = self._wp, int(body._dist_bins)
         wp.copy(self._sums, self._sums0)
@@ -735,9 +729,7 @@ class WarpMPM3D(_HostStepper):
                 mu = body._friction(rc, face)
             finally:
                 body.entry_angle, body.rotation, body.travel, body.c = now
-            angle = np.arctan2(rc[:, 0], -rc[:, 1])
-            body.nodes = {"angle": angle, "position": position, "normal": fn}
-            body.nodes |= {"tangential": ft, "friction": mu, "face": face.astype(float)}
+            body._snapshot(position, rc, fn, ft, face, mu)
 
     def close(self) -> None:
         """Fill the wheel's snapshot (:meth:`sync_nodes`) and stop the host threads."""
@@ -777,31 +769,3 @@ class WarpMPM3D(_HostStepper):
         self._wp.synchronize_device(self.device)
         imp = np.asarray(self._gimp.numpy(), float).reshape(-1, 3)[self._wall_nodes]
         return imp.sum(axis=0) / self.dt
-
-
-def _advance_from_sums(
-    body: Any, t: float, dt: float, damping: float, s: Array, bins: Array
-) -> None:
-    """:meth:`RigidWheel3D.advance <terramech.continuum.wheel3d.RigidWheel3D.advance>` from
-    the device's contact sums ``s`` and bins (:meth:`WarpMPM3D.contact_sums`): the same
-    update of the half wheel, the same history row and the same bins, without the per-node
-    snapshot (:meth:`WarpMPM3D.sync_nodes`)."""
-    from terramech.continuum.wheel import NO_ENTRY
-
-    V, Om, W = body.speed_at(t), body.angular_speed_at(t), body.half_load_at(t)
-    body.vy += dt * (s[1] - W) / (0.5 * body.mass)
-    if damping > 0:
-        body.vy *= math.exp(-damping * dt)
-    body.c = body.c + dt * np.array([V, body.vy])
-    body.rotation += dt * Om
-    body.travel += dt * V
-    rim = s[19] > 0
-    body.entry_angle = float(s[18]) if rim else NO_ENTRY
-    nb = int(body._dist_bins)
-    body._open_sum += bins[: 4 * nb].reshape(4, nb)
-    empty = np.zeros((0, 2))
-    body._bin(t, empty, empty[:, 0], empty, empty)  # the block bookkeeping
-    row = [t, body.c[0], body.c[1], body.vy, V, Om, W, s[1], s[0], s[2]]
-    row += [body.surface - (body.c[1] - body.radius), *s[3:11]]
-    row += [float(s[16] - s[17]) if rim else 0.0, s[11], float("nan"), *s[12:16]]
-    body._rows.append(row)

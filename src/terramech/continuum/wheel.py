@@ -493,7 +493,8 @@ class RigidWheel:
 
         The second half of :meth:`contact`, shared with the Warp solvers
         (:class:`~terramech.continuum.fast.WarpMPM`,
-        :class:`~terramech.continuum.fast3d.WarpMPM3D`), whose kernels do the projection.
+        :class:`~terramech.continuum.fast3d.WarpMPM3D`), whose kernels do the projection:
+        :meth:`contact_sums`, :meth:`advance_sums` and the per-node snapshot :attr:`nodes`.
 
         Parameters
         ----------
@@ -511,74 +512,103 @@ class RigidWheel:
         face : ndarray (k,) of bool or None
             3D: which of them are side-face nodes (None: none).
         """
-        V, Om = self.speed_at(t), self.angular_speed_at(t)
         face = np.zeros(len(position), bool) if face is None else np.asarray(face, bool)
         rc = position[:, :2] - self.c
         mu = self._friction(rc, face)  # before the entry angle and travel move on
+        self.advance_sums(t, dt, damping, *self.contact_sums(position, fn, ft, face))
+        self._snapshot(position, rc, fn, ft, face, mu)
+
+    def contact_sums(
+        self, position: Array, fn: Array, ft: Array, face: NDArray[np.bool_]
+    ) -> tuple[Array, Array]:
+        """The sums :meth:`advance_sums` advances the wheel by, from the per-node forces.
+
+        :meth:`WarpMPM3D.contact_sums <terramech.continuum.fast3d.WarpMPM3D.contact_sums>`
+        forms the same on the device.
+
+        Parameters
+        ----------
+        position, fn, ft, face
+            As for :meth:`advance` (``face`` an array).
+
+        Returns
+        -------
+        sums : ndarray (20,)
+            In the solver's units (see :meth:`advance`): force of the soil on the wheel x, y,
+            torque about the axle, the normal and tangential x, y sums, the positive and
+            negative parts of the normal and tangential x forces, the contact nodes [-], the
+            normal and tangential z sums, the side face's tangential x sum and nodes [-] (2D:
+            zeros), the rim nodes' largest and smallest x [m], largest angle [rad] (+-inf
+            where there is no rim node) and nodes [-].
+        bins : ndarray (4 nb,)
+            The rim nodes' forces times the scale (2D: the width) binned by angle [N]: the
+            normal force (compression positive), the rim shear force (positive forward at
+            the bottom dead centre) and the normal and tangential x forces, bin after bin.
+        """
+        rc = position[:, :2] - self.c
         f = fn + ft
         F = f.sum(axis=0)
         torque = float(np.sum(rc[:, 0] * f[:, 1] - rc[:, 1] * f[:, 0]))
+        # the horizontal contributions split by sign (normal: row 0, tangential: row 1)
+        fx = np.stack((fn[:, 0], ft[:, 0]))
+        split = np.stack((np.maximum(fx, 0.0).sum(axis=1), np.minimum(fx, 0.0).sum(axis=1)))
+        if self.DIMENSION == 2:
+            fn_sum, ft_sum = np.r_[fn.sum(axis=0), 0.0], np.r_[ft.sum(axis=0), 0.0]
+        else:  # column by column: the 3D records' summation order
+            fn_sum, ft_sum = (np.array([a[:, i].sum() for i in range(3)]) for a in (fn, ft))
+        rim = ~face
+        xs, rcr = position[rim, 0], rc[rim]
+        angle = np.arctan2(rcr[:, 0], -rcr[:, 1])  # 0 under the axle, > 0 ahead
+        ends = [xs.max(), xs.min(), angle.max()] if xs.size else [-np.inf, np.inf, -np.inf]
+        sums = np.array([*F[:2], torque, *fn_sum[:2], *ft_sum[:2], *split.T.ravel(), len(rc)])
+        sums = np.r_[sums, fn_sum[2], ft_sum[2], ft[face, 0].sum(), face.sum(), *ends, xs.size]
+        nb, b = self._dist_bins, self._scale[0]
+        if not xs.size:
+            return sums, np.zeros(len(self.BINNED) * nb)
+        fnb, ftb = fn[rim, :2] * b, ft[rim, :2] * b
+        d = np.hypot(rcr[:, 0], rcr[:, 1])
+        ex, ey = rcr[:, 0] / d, rcr[:, 1] / d  # outward normal; tangent (cos, sin) = (-ey, ex)
+        values = np.concatenate(
+            [
+                -(fnb[:, 0] * ex + fnb[:, 1] * ey),  # normal force, compression positive
+                ftb[:, 1] * ex - ftb[:, 0] * ey,  # rim shear force, positive forward at BDC
+                fnb[:, 0],
+                ftb[:, 0],
+            ]
+        )
+        # arctan2's angles lie in [-pi, pi]: the bin is >= 0 and only +pi needs capping
+        k = np.minimum(((angle + np.pi) * (nb / (2.0 * np.pi))).astype(int), nb - 1)
+        slots = (k[None, :] + nb * np.arange(len(self.BINNED))[:, None]).ravel()
+        return sums, np.bincount(slots, values, minlength=nb * len(self.BINNED))
+
+    def advance_sums(self, t: float, dt: float, damping: float, sums: Array, bins: Array) -> None:
+        """Advance the wheel to time ``t`` (one step) by the step's contact sums.
+
+        The wheel's update, its circumferential bins and its history row; host sums
+        (:meth:`advance`) or the device's (:class:`~terramech.continuum.fast3d.WarpMPM3D`).
+
+        Parameters
+        ----------
+        t, dt, damping : float
+            As for :meth:`advance` [s], [s], [s^-1].
+        sums, bins : ndarray
+            The step's sums and binned rim forces, as :meth:`contact_sums` returns them.
+        """
+        s = sums
+        V, Om = self.speed_at(t), self.angular_speed_at(t)
         b, share = self._scale
         # the wheel: prescribed x, free y (symplectic Euler), its share of load and mass
         W = self.load_at(t) * share
         assert self.mass is not None
-        self.vy += dt * (F[1] - W / b) / (self.mass * share / b)
+        self.vy += dt * (s[1] - W / b) / (self.mass * share / b)
         if damping > 0:  # dynamic relaxation acts on every degree of freedom
             self.vy *= math.exp(-damping * dt)
         self.c = self.c + dt * np.array([V, self.vy])
         self.rotation += dt * Om
         self.travel += dt * V
-        rim = ~face
-        xs = position[rim, 0]
-        length = float(xs.max() - xs.min()) if xs.size else 0.0
-        angle = np.arctan2(rc[:, 0], -rc[:, 1])  # 0 under the axle, > 0 ahead
-        self.entry_angle = float(angle[rim].max()) if np.any(rim) else NO_ENTRY
-        fnb, ftb = fn * b, ft * b
-        self.nodes = {
-            "angle": angle,
-            "position": position,
-            "normal": fnb,
-            "tangential": ftb,
-            "friction": np.full(angle.shape, mu) if np.isscalar(mu) else np.asarray(mu, float),
-        }
-        if self.DIMENSION == 3:  # 1 for the side face's nodes, 0 for the rim's
-            self.nodes["face"] = face.astype(float)
-        self._bin(t, rc[rim], angle[rim], fnb[rim, :2], ftb[rim, :2])
-        # the horizontal contributions split by sign (normal: row 0, tangential: row 1)
-        fx = np.stack((fn[:, 0], ft[:, 0]))
-        split = np.stack((np.maximum(fx, 0.0).sum(axis=1), np.minimum(fx, 0.0).sum(axis=1)))
-        if self.DIMENSION == 2:
-            fn_sum, ft_sum = fn.sum(axis=0), ft.sum(axis=0)
-        else:  # column by column: the 3D records' summation order
-            fn_sum, ft_sum = (np.array([a[:, i].sum() for i in range(3)]) for a in (fn, ft))
-        sinkage = self.surface - (self.c[1] - self.radius)
-        row = [t, *self.c, self.vy, V, Om, W, F[1] * b, F[0] * b, torque * b, sinkage]
-        row += [*(np.r_[fn_sum[:2], ft_sum[:2], split.T.ravel()] * b), length, len(position)]
-        row.append(float("nan"))  # floor force: filled in after the walls (see record_walls)
-        if self.DIMENSION == 3:  # the side face: normal_z, tangential_z, its x friction, nodes
-            row += [fn_sum[2], ft_sum[2], ft[face, 0].sum(), face.sum()]
-        self._rows.append(row)
-
-    def _bin(self, t: float, rc: Array, angle: Array, fn: Array, ft: Array) -> None:
-        """Add this step's per-node forces [N], binned by angle, to the open block."""
-        nb = self._dist_bins
-        if angle.size:
-            d = np.hypot(rc[:, 0], rc[:, 1])
-            ex, ey = rc[:, 0] / d, rc[:, 1] / d  # outward normal; tangent (cos, sin) = (-ey, ex)
-            values = np.concatenate(
-                [
-                    -(fn[:, 0] * ex + fn[:, 1] * ey),  # normal force, compression positive
-                    ft[:, 1] * ex - ft[:, 0] * ey,  # rim shear force, positive forward at BDC
-                    fn[:, 0],
-                    ft[:, 0],
-                ]
-            )
-            # arctan2's angles lie in [-pi, pi]: the bin is >= 0 and only +pi needs capping
-            k = np.minimum(((angle + np.pi) * (nb / (2.0 * np.pi))).astype(int), nb - 1)
-            slots = (k[None, :] + nb * np.arange(len(self.BINNED))[:, None]).ravel()
-            self._open_sum += np.bincount(slots, values, minlength=nb * len(self.BINNED)).reshape(
-                len(self.BINNED), nb
-            )
+        rim = s[19] > 0
+        self.entry_angle = float(s[18]) if rim else NO_ENTRY
+        self._open_sum += bins.reshape(len(self.BINNED), -1)  # and the step in the open block
         if self._open_times[2] == 0:
             self._open_times[0] = t
         self._open_times[1] = t
@@ -592,16 +622,39 @@ class RigidWheel:
             self._blocks += 1
             if self._blocks == self.BLOCKS:  # merge pairs: half the blocks, twice as long
                 half = self.BLOCKS // 2
-                sums, times = self._block_sums, self._block_times
-                sums[:half] = sums[0::2] + sums[1::2]
-                sums[half:] = 0.0
-                merged = np.stack(
+                blocks, times = self._block_sums, self._block_times
+                blocks[:half] = blocks[0::2] + blocks[1::2]
+                blocks[half:] = 0.0
+                times[:half] = np.stack(
                     [times[0::2, 0], times[1::2, 1], times[0::2, 2] + times[1::2, 2]], axis=1
                 )
-                times[:half] = merged
                 times[half:] = 0.0
                 self._blocks = half
                 self._block_steps *= 2
+        sinkage = self.surface - (self.c[1] - self.radius)
+        row = [t, *self.c, self.vy, V, Om, W, *(s[[1, 0, 2]] * b), sinkage, *(s[3:11] * b)]
+        row += [float(s[16] - s[17]) if rim else 0.0, s[11]]
+        row.append(float("nan"))  # floor force: filled in after the walls (see record_walls)
+        if self.DIMENSION == 3:  # the side face: normal_z, tangential_z, its x friction, nodes
+            row += [*s[12:16]]
+        self._rows.append(row)
+
+    def _snapshot(
+        self, position: Array, rc: Array, fn: Array, ft: Array, face: NDArray[np.bool_], mu: Any
+    ) -> None:
+        """Keep the step's per-node values in :attr:`nodes` (``rc``: the offsets from the
+        axle before the step [m]; ``mu``: the friction of :meth:`_friction` [-])."""
+        b = self._scale[0]
+        angle = np.arctan2(rc[:, 0], -rc[:, 1])  # 0 under the axle, > 0 ahead
+        self.nodes = {
+            "angle": angle,
+            "position": position,
+            "normal": fn * b,
+            "tangential": ft * b,
+            "friction": np.full(angle.shape, mu) if np.isscalar(mu) else np.asarray(mu, float),
+        }
+        if self.DIMENSION == 3:  # 1 for the side face's nodes, 0 for the rim's
+            self.nodes["face"] = face.astype(float)
 
     def distributions(self, t0: float, t1: float) -> RimDistributions:
         """Circumferential stress distributions averaged over the steps in ``(t0, t1]``.

@@ -138,3 +138,40 @@ def test_power_of_a_uniform_exponent_is_the_per_point_power():
     varied = np.linspace(0.3, 1.7, 50)  # per point
     np.testing.assert_array_equal(WR._power_of(0.5, varied), 0.5**varied)
     assert WR._power_of(0.5, np.zeros(0)).shape == (0,)
+
+
+def test_threaded_blocks_give_the_one_thread_blocks_numbers(monkeypatch):
+    # TERRAMECH_NUMBA=parallel: the same blocks (continuation restarting at each) on threads
+    # give what solve gives running them one after the other, to the bit
+    nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
+    monkeypatch.setattr(WR, "_numba_missing", None)
+    monkeypatch.setenv(WR.NUMBA_ENV, "1")
+    got = {}
+    real = nb.solve
+
+    def recording(*args):
+        got["args"] = args
+        return real(*args)
+
+    monkeypatch.setattr(nb, "solve", recording)
+    tm.traction_curve(
+        "wong_reece", tm.RigidWheel(radius=0.5, width=0.3), _soil(),
+        np.linspace(1e3, 6e3, 7)[:, None], np.linspace(-0.5, 0.9, 61),
+    )  # fmt: skip
+    args = got["args"][:-1]
+    for blocks in (1, 2, 3):  # 427 points: blocks of unequal length for 2 and 3
+        one = real(*args, blocks)
+        threads = nb.solve_threads(*args, blocks)
+        assert np.all(one[2] > 0)
+        for a, b in zip(one, threads, strict=True):
+            np.testing.assert_array_equal(a, b)
+    # and the registry path with TERRAMECH_NUMBA=parallel agrees with one thread
+    monkeypatch.setenv(WR.NUMBA_ENV, "parallel")
+    par = tm.traction_curve(
+        "wong_reece", tm.RigidWheel(radius=0.5, width=0.3), _soil(), 3e3, np.linspace(-0.5, 0.9, 61)
+    )
+    monkeypatch.setenv(WR.NUMBA_ENV, "1")
+    ser = tm.traction_curve(
+        "wong_reece", tm.RigidWheel(radius=0.5, width=0.3), _soil(), 3e3, np.linspace(-0.5, 0.9, 61)
+    )
+    np.testing.assert_allclose(par.net_traction, ser.net_traction, rtol=1e-9, atol=1e-6)

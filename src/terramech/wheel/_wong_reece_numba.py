@@ -31,8 +31,9 @@ The pass differs from the numpy path in two ways, both for speed:
   everywhere) they agree with the numpy path to about 2e-9, its tolerance 1e-9 on the
   residual (``tests/wheel/test_speed_kernels.py``).
 
-The numpy path stays the reference. :func:`solve_parallel` runs blocks of points on Numba's
-threads (``TERRAMECH_NUMBA=parallel``); a sweep spreads its chunks over processes anyway.
+The numpy path stays the reference. :func:`solve_threads` runs blocks of points on threads
+(``TERRAMECH_NUMBA=parallel``, as many as ``numba.get_num_threads()``); a sweep spreads its
+chunks over processes anyway.
 """
 
 from __future__ import annotations
@@ -681,7 +682,7 @@ def solve(
     takes those through the numpy path, which raises the right error.
 
     The points are cut into ``blocks`` runs of ``order`` (continuation restarts at each),
-    one after the other here and on Numba's threads in :func:`solve_parallel`.
+    one after the other here and on threads in :func:`solve_threads`.
     """
     npt = target.size
     theta1 = np.zeros(npt)  # u, in fact
@@ -697,41 +698,44 @@ def solve(
     return theta1, out, status
 
 
-@numba.njit(cache=True, nogil=True, parallel=True)
-def solve_parallel(
-    target: np.ndarray,
-    u_guess: np.ndarray,
-    stress_scale: np.ndarray,
-    n: np.ndarray,
-    ratio: np.ndarray,
-    fac_a: np.ndarray,
-    fac_b: np.ndarray,
-    radius: float,
-    cohesion: float,
-    tan_phi: float,
-    modulus: float,
-    sqrt_rebound: float,
-    phi: np.ndarray,
-    jac: np.ndarray,
-    rule: np.ndarray,
-    first: np.ndarray,
-    coord: np.ndarray,
-    order: np.ndarray,
-    ftol: float,
-    blocks: int,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`solve` with its blocks on Numba's threads (``prange``)."""
+#: (workers, the pool) of :func:`solve_threads`, made at its first call with blocks > 1.
+_pool: tuple[int, Any] | None = None
+
+
+def solve_threads(*args: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`solve` (same arguments) with its blocks on threads: the caller's and
+    ``blocks - 1`` of a thread pool kept for the process, each running the compiled,
+    GIL-free :func:`_solve_range` on its block.
+
+    Not Numba's ``prange``: its default OpenMP layer's idle threads spin, which on a busy
+    2-core machine cost as much CPU time as the work and made a call 2-3 times slower in
+    wall time than one thread (docs/performance.md); these threads sleep while they wait,
+    and no process-wide setting (``OMP_WAIT_POLICY``, the threading layer) is changed.
+    """
+    global _pool
+    target, blocks = args[0], args[-1]
     npt = target.size
     theta1 = np.zeros(npt)  # u, in fact
     out = np.zeros((npt, 5))
     status = np.zeros(npt, dtype=np.int64)
-    for blk in numba.prange(blocks):
-        _solve_range(
-            target, u_guess, stress_scale, n, ratio, fac_a, fac_b, radius, cohesion, tan_phi,
-            modulus, sqrt_rebound, phi, jac, rule, first, coord, order, ftol,
-            blk * npt // blocks,
-            (blk + 1) * npt // blocks, theta1, out, status,
-        )  # fmt: skip
+    bounds = [(blk * npt // blocks, (blk + 1) * npt // blocks) for blk in range(blocks)]
+
+    kernel: Any = _solve_range  # a Numba dispatcher: GIL released while it runs
+
+    def run(bound: tuple[int, int]) -> None:
+        kernel(*args[:-1], *bound, theta1, out, status)
+
+    if blocks > 1:
+        if _pool is None or _pool[0] < blocks - 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            _pool = (blocks - 1, ThreadPoolExecutor(blocks - 1, thread_name_prefix="wong_reece"))
+        futures = [_pool[1].submit(run, bound) for bound in bounds[1:]]
+        run(bounds[0])
+        for fut in futures:
+            fut.result()
+    else:
+        run(bounds[0])
     return theta1, out, status
 
 
@@ -911,7 +915,7 @@ def solve_all(
     parallel: bool = False,
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """u = 1 - cos(theta_1) and the arc sums of every point by :func:`solve` (or, with
-    ``parallel``, :func:`solve_parallel`, one block per Numba thread), or None if any point
+    ``parallel``, :func:`solve_threads`, one block per thread), or None if any point
     is left to the numpy path (which then solves all of them and raises the right error)."""
     global last_passes
     f = np.ascontiguousarray
@@ -920,7 +924,7 @@ def solve_all(
     order = _visit_order(target, coord)
     if parallel:
         # one block (one continuation run) per thread
-        run, blocks = solve_parallel, max(1, min(numba.get_num_threads(), target.size))
+        run, blocks = solve_threads, max(1, min(numba.get_num_threads(), target.size))
     else:
         run, blocks = solve, 1
     tab_phi, tab_jac, rule, pow_err = node_tables(phi, jac)

@@ -155,12 +155,19 @@ def limit_volume_ratio(J_trial: ArrayLike) -> tuple[Array, Array]:
     return J, opening
 
 
-def _lame(E: float, nu: float) -> tuple[float, float]:
+def _check_elastic_and_yield(m: DruckerPrager | DruckerPragerCap) -> None:
+    """Check E, nu, beta and d of a (frozen) model and set its bulk and shear moduli [Pa]."""
+    E, nu = m.youngs_modulus, m.poisson_ratio
     if not E > 0:
         raise ParameterError(f"youngs_modulus must be > 0 Pa, got {E}")
     if not -1.0 < nu < 0.5:
         raise ParameterError(f"poisson_ratio must be in (-1, 0.5), got {nu}")
-    return E / (3.0 * (1.0 - 2.0 * nu)), E / (2.0 * (1.0 + nu))
+    object.__setattr__(m, "bulk_modulus", E / (3.0 * (1.0 - 2.0 * nu)))
+    object.__setattr__(m, "shear_modulus", E / (2.0 * (1.0 + nu)))
+    if not 0.0 < m.friction_angle < 90.0:
+        raise ParameterError(f"friction_angle must be in (0, 90) deg, got {m.friction_angle}")
+    if m.cohesion < 0:
+        raise ParameterError(f"cohesion must be >= 0 Pa, got {m.cohesion}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -203,20 +210,12 @@ class DruckerPrager:
     shear_modulus: float = field(init=False)
 
     def __post_init__(self) -> None:
-        k, g = _lame(self.youngs_modulus, self.poisson_ratio)
-        object.__setattr__(self, "bulk_modulus", k)
-        object.__setattr__(self, "shear_modulus", g)
-        if not 0.0 < self.friction_angle < 90.0:
-            raise ParameterError(
-                f"friction_angle must be in (0, 90) deg, got {self.friction_angle}"
-            )
+        _check_elastic_and_yield(self)
         if not 0.0 <= self.dilation_angle <= self.friction_angle:
             raise ParameterError(
                 f"dilation_angle must be in [0, friction_angle={self.friction_angle}] deg, "
                 f"got {self.dilation_angle}"
             )
-        if self.cohesion < 0:
-            raise ParameterError(f"cohesion must be >= 0 Pa, got {self.cohesion}")
         if self.flow_stress_ratio != 1.0:
             raise ParameterError(
                 f"flow_stress_ratio must be 1 (only K = 1 is implemented), "
@@ -284,15 +283,7 @@ class DruckerPragerCap:
     shear_modulus: float = field(init=False)
 
     def __post_init__(self) -> None:
-        k, g = _lame(self.youngs_modulus, self.poisson_ratio)
-        object.__setattr__(self, "bulk_modulus", k)
-        object.__setattr__(self, "shear_modulus", g)
-        if not 0.0 < self.friction_angle < 90.0:
-            raise ParameterError(
-                f"friction_angle must be in (0, 90) deg, got {self.friction_angle}"
-            )
-        if self.cohesion < 0:
-            raise ParameterError(f"cohesion must be >= 0 Pa, got {self.cohesion}")
+        _check_elastic_and_yield(self)
         if not self.cap_eccentricity > 0:
             raise ParameterError(f"cap_eccentricity must be > 0, got {self.cap_eccentricity}")
         if not 0.0 <= self.transition < 0.5:

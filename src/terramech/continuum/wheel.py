@@ -579,7 +579,8 @@ class RigidWheel:
         # arctan2's angles lie in [-pi, pi]: the bin is >= 0 and only +pi needs capping
         k = np.minimum(((angle + np.pi) * (nb / (2.0 * np.pi))).astype(int), nb - 1)
         slots = (k[None, :] + nb * np.arange(len(self.BINNED))[:, None]).ravel()
-        return sums, np.bincount(slots, values, minlength=nb * len(self.BINNED))
+        bins = np.bincount(slots, values, minlength=nb * len(self.BINNED))
+        return sums, np.asarray(bins, dtype=np.float64)
 
     def advance_sums(self, t: float, dt: float, damping: float, sums: Array, bins: Array) -> None:
         """Advance the wheel to time ``t`` (one step) by the step's contact sums.

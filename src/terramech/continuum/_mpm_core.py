@@ -15,12 +15,18 @@ grid update (gravity ``-y``, damping, bodies' contact, box walls), G2P, deformat
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from terramech.continuum.constitutive import ReturnResult, limit_volume_ratio
+from terramech.continuum.constitutive import (
+    DruckerPrager,
+    DruckerPragerCap,
+    ReturnResult,
+    limit_volume_ratio,
+)
 from terramech.errors import ParameterError
 
 Array = NDArray[np.float64]
@@ -101,6 +107,16 @@ def geostatic_strains(
     return s, e
 
 
+def check_state_keys(owner: Any, state: Any, expected: set[str]) -> None:
+    """Refuse a state (:meth:`_GridMPM.set_state`) whose keys are not ``expected``."""
+    missing, unknown = sorted(expected - set(state)), sorted(set(state) - expected)
+    if missing or unknown:
+        raise ParameterError(
+            f"state does not fit this {type(owner).__name__}: missing {missing or 'none'}, "
+            f"unknown {unknown or 'none'}"
+        )
+
+
 class ParticleSums:
     """Sums over the particles, shared by the numpy and the Warp solvers in 2D and 3D.
 
@@ -134,24 +150,12 @@ class ParticleSums:
         return self.x - self.x0
 
 
-class _GridMPM(ParticleSums):
-    """The dimension-generic particle state and explicit step of the numpy reference MPM.
-
-    The subclass (a dataclass) holds the settings (``model``, ``density``, ``dx``,
-    ``particles_per_cell``, ``gravity``, ``walls``, ``damping``, ``bodies``, ``cfl``) and calls
-    :meth:`_setup` from its ``__post_init__``; it implements :meth:`_return_map` and, where the
-    grid has a symmetry plane, :meth:`_fold`, :meth:`_node_weight` and :meth:`_after_walls`.
-    """
+class _GridState(ParticleSums):
+    """The attributes :class:`_GridMPM`'s step reads that its subclasses set (or declare)."""
 
     x: Array
     v: Array
     mass: Array
-    dx: float
-    model: Any
-    density: float
-    particles_per_cell: int
-    gravity: float
-    walls: str
     damping: float
     cfl: float
     bodies: list[Any]
@@ -165,8 +169,29 @@ class _GridMPM(ParticleSums):
     ny: int
     nz: int
 
+
+@dataclass
+class _GridMPM(_GridState):
+    """The dimension-generic particle state and explicit step of the numpy reference MPM.
+
+    Its fields are the settings both references take first, in their constructors' order
+    (see :class:`~terramech.continuum.ReferenceMPM`); the subclass (a dataclass) adds the
+    rest (``k0``, ``cfl``, ``damping``, ``bodies``; 3D ``symmetry`` before them) and calls
+    :meth:`_setup` from its ``__post_init__``; it implements :meth:`_return_map` and, where the
+    grid has a symmetry plane, :meth:`_fold`, :meth:`_node_weight` and :meth:`_after_walls`.
+    """
+
+    model: DruckerPrager | DruckerPragerCap
+    density: float
+    box: tuple[float, ...]
+    dx: float
+    soil_size: tuple[float, ...]
+    particles_per_cell: int = 2
+    gravity: float = 9.81
+    walls: Literal["slip", "sticky"] = "slip"
+
     #: The per-particle arrays (:meth:`keep_particles`); 2D adds its out-of-plane ones.
-    PARTICLE_ARRAYS: tuple[str, ...] = ("x", "x0", "vol0", "mass", "v", "C", "Fe", "J")
+    PARTICLE_ARRAYS: ClassVar[tuple[str, ...]] = ("x", "x0", "vol0", "mass", "v", "C", "Fe", "J")
     PARTICLE_ARRAYS += ("eps_vp", "eps_qp", "sigma")
 
     # ------------------------------------------------------------------ particle sums
@@ -341,7 +366,7 @@ class _GridMPM(ParticleSums):
 
     # ------------------------------------------------------------------ state (checkpoints)
     #: The scalar parts of :meth:`get_state` (stored as 0-d arrays).
-    STATE_SCALARS: tuple[str, ...] = ("time", "damping", "grid_mass")
+    STATE_SCALARS: ClassVar[tuple[str, ...]] = ("time", "damping", "grid_mass")
 
     def get_state(self) -> dict[str, Array]:
         """The whole evolving state, as numpy copies, for a checkpoint.
@@ -389,13 +414,7 @@ class _GridMPM(ParticleSums):
             Missing or unknown keys, or arrays of another shape (another bed or ``dx``).
         """
         mine = {k: v for k, v in vars(self).items() if isinstance(v, np.ndarray)}
-        expected = set(mine) | set(self.STATE_SCALARS)
-        missing, unknown = sorted(expected - set(state)), sorted(set(state) - expected)
-        if missing or unknown:
-            raise ParameterError(
-                f"state does not fit this {type(self).__name__}: missing {missing or 'none'}, "
-                f"unknown {unknown or 'none'}"
-            )
+        check_state_keys(self, state, set(mine) | set(self.STATE_SCALARS))
         arrays = {k: np.asarray(state[k]) for k in mine}
         bad = [k for k, a in arrays.items() if a.shape != mine[k].shape]
         if bad:

@@ -88,7 +88,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from terramech.continuum._mpm_core import ParticleSums
+from terramech.continuum._mpm_core import ParticleSums, check_state_keys
 from terramech.continuum.constitutive import (
     _HALVINGS,
     _NEWTON_TOL,
@@ -1408,13 +1408,7 @@ class WarpMPM(_HostStepper):
         """
         grids = {"grid_impulse": self._gimp, "grid_node_mass": self._gmass}
         targets = {**self._s, **grids}
-        expected = {*targets, "x0", "time", "damping"}
-        missing, unknown = sorted(expected - set(state)), sorted(set(state) - expected)
-        if missing or unknown:
-            raise ParameterError(
-                f"state does not fit this WarpMPM: missing {missing or 'none'}, "
-                f"unknown {unknown or 'none'}"
-            )
+        check_state_keys(self, state, {*targets, "x0", "time", "damping"})
         self._wp.synchronize_device(self.device)
         arrays = {k: np.ascontiguousarray(state[k], dtype=float) for k in targets}
         bad = [k for k, a in arrays.items() if a.shape != targets[k].numpy().shape]

@@ -49,7 +49,7 @@ the symmetry plane's fold and mirror and the 3D return mapping.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -190,14 +190,6 @@ class ReferenceMPM3D(_GridMPM):
     5.02
     """
 
-    model: Model
-    density: float
-    box: tuple[float, float, float]
-    dx: float
-    soil_size: tuple[float, float, float]
-    particles_per_cell: int = 2
-    gravity: float = 9.81
-    walls: Literal["slip", "sticky"] = "slip"
     symmetry: bool = True
     k0: float | None = None
     cfl: float = 0.4

@@ -28,23 +28,17 @@ One step of length ``dt``:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from terramech.continuum._mpm_core import _GridMPM, geostatic_strains
-from terramech.continuum.constitutive import (
-    DruckerPrager,
-    DruckerPragerCap,
-    ReturnResult,
-    update_stress,
-)
+from terramech.continuum.constitutive import ReturnResult, update_stress
 
 __all__ = ["ReferenceMPM"]
 
 Array = NDArray[np.float64]
-Model = DruckerPrager | DruckerPragerCap
 
 
 @dataclass
@@ -103,14 +97,6 @@ class ReferenceMPM(_GridMPM):
     (64, 50.2)
     """
 
-    model: Model
-    density: float
-    box: tuple[float, float]
-    dx: float
-    soil_size: tuple[float, float]
-    particles_per_cell: int = 2
-    gravity: float = 9.81
-    walls: Literal["slip", "sticky"] = "slip"
     k0: float | None = None
     cfl: float = 0.4
     damping: float = 0.0

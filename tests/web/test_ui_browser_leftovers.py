@@ -132,6 +132,17 @@ def test_rigid_surfaces_on_the_robot_and_curve_pages(
     api = _api(p, "POST", "/api/robot/budget", {"robot": sent["inputs"]})
     assert api["status"] == 200 and api["data"]["budget"] == sent["result"]["budget"]
     assert api["data"]["budget"]["model"] == "rigid_on_rigid"
+    # a robot run saved through the API (of a saved robot) opens from the Results sheet
+    rid = _api(p, "POST", "/api/robots", {**sent["inputs"], "title": "Rover on asphalt"})
+    saved = _api(p, "POST", "/api/robot/budget", {"robot_id": rid["data"]["id"], "save": True})
+    run = saved["run"]
+    assert run
+    _open(p, server + "/results")
+    p.locator("#runs tbody tr", has_text="robot").first.locator("button", has_text="Open").click()
+    p.wait_for_url(f"**/robot?run={run}")
+    _wait_status(p, f"Opened run {run}")
+    assert "Rover on asphalt" in p.locator("#budget-title").inner_text()
+    assert p.input_value("#terrain-select") == "surface:wong-asphalt-concrete-dry"
     _shot(page, tmp_path, artefact_dir, "robot-rigid-surface")
     # the Curve page: a rigid wheel on gravel with rigid_on_rigid
     _open(p, server + "/curve")

@@ -459,9 +459,9 @@ function initResults() {
   async function openRun(id) {
     const r = await api("GET", `/api/runs/${id}`);
     if (!r.ok) { showErrors(r); return; }
-    if (r.data.kind === "ballast") { location.href = `/ballast?run=${encodeURIComponent(id)}`; return; }
+    if (r.data.kind === "ballast" || r.data.kind === "robot") { location.href = `/${r.data.kind}?run=${encodeURIComponent(id)}`; return; }
     if (r.data.kind !== "curve") {
-      const where = { robot: "the Robot page (Saved robot runs)", simulate: "the Jobs page", uncertainty: "the Jobs page", sweep: "the Jobs page" }[r.data.kind];
+      const where = { simulate: "the Jobs page", uncertainty: "the Jobs page", sweep: "the Jobs page" }[r.data.kind];
       status(`A ${r.data.kind} run: ${where ? "open it on " + where : "download it as JSON from the API"} (/api/runs/${id}).`); return;
     }
     result = { kind: "curve", request: r.data.inputs, response: r.data.result };
@@ -1322,10 +1322,18 @@ async function initRobot() {
     const r = await api("GET", `/api/runs/${id}`);
     if (!r.ok) { showErrors(r); return; }
     current = null;
-    show(r.data.inputs.robot); showResult(r.data.result, r.data.inputs.robot);
+    let kase = r.data.inputs.robot;
+    if (!kase && r.data.inputs.robot_id) {  // a run of a saved robot (POST /api/robot/budget with robot_id)
+      const rec = await api("GET", `/api/robots/${r.data.inputs.robot_id}`);
+      if (!rec.ok) { status(`Run ${id} was of the saved robot ${r.data.inputs.robot_id}, which is gone (${rec.status}).`); return; }
+      kase = rec.data.data;
+    }
+    show(kase); showResult(r.data.result, kase);
     status(`Opened run ${id} (terramech ${r.data.terramech_version}).`);
   }
   await listRuns();
+  const wanted = new URLSearchParams(location.search).get("run");  // Open on the Results sheet
+  if (wanted) await openRun(wanted);
 }
 
 /* ------------------------------------------------------------------ Ballast */

@@ -52,7 +52,8 @@ _PRESSURE_SINKAGE = ("bekker", "reece")
 
 #: Environment variable that chooses the stress-integral kernel: unset or ``0`` the numpy
 #: path (the reference, the default), ``1`` the compiled Numba kernel (an error naming the
-#: install command if Numba is missing), ``parallel`` the same on Numba's threads, ``auto``
+#: install command if Numba is missing), ``parallel`` the same on ``numba.get_num_threads()``
+#: threads (one block of points each), ``auto``
 #: the compiled kernel where Numba imports.
 NUMBA_ENV = "TERRAMECH_NUMBA"
 
@@ -512,7 +513,8 @@ def wong_reece(
     shear displacement reverses). Results agree with adaptive quadrature at tight
     tolerances to 1e-7 (3.5e-7 where the 20-node panels themselves leave that), and with
     the numpy path (the default and the reference) to about 1e-7, about 20-40 times faster
-    (``TERRAMECH_NUMBA=parallel`` runs it on Numba's threads); the first call on a machine
+    (``TERRAMECH_NUMBA=parallel`` runs blocks of points on ``numba.get_num_threads()``
+    threads); the first call on a machine
     compiles it (seconds, then cached).
 
     Equation numbers are not quoted: the printed sources were not at hand to check them

@@ -175,3 +175,27 @@ def test_threaded_blocks_give_the_one_thread_blocks_numbers(monkeypatch):
         "wong_reece", tm.RigidWheel(radius=0.5, width=0.3), _soil(), 3e3, np.linspace(-0.5, 0.9, 61)
     )
     np.testing.assert_allclose(par.net_traction, ser.net_traction, rtol=1e-9, atol=1e-6)
+
+
+def test_threaded_path_works_in_a_forked_child(monkeypatch):
+    # a sweep's process pool forks after the parent used the thread pool: the child's
+    # solver must not hand blocks to the parent's threads (they do not exist in the child)
+    nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
+    import multiprocessing as mp
+
+    if "fork" not in mp.get_all_start_methods():
+        pytest.skip("no fork start method here")
+    monkeypatch.setattr(WR, "_numba_missing", None)
+    monkeypatch.setenv(WR.NUMBA_ENV, "parallel")
+    monkeypatch.setattr(nb.numba, "get_num_threads", lambda: 2)
+    wheel, slip = tm.RigidWheel(radius=0.5, width=0.3), np.linspace(-0.5, 0.9, 41)
+    here = tm.traction_curve("wong_reece", wheel, _soil(), 3e3, slip).net_traction
+    assert nb._pool is not None
+    with mp.get_context("fork").Pool(1) as pool:
+        there = pool.apply_async(_child_net_traction, (slip,)).get(timeout=60)
+    np.testing.assert_array_equal(there, here)
+
+
+def _child_net_traction(slip):
+    wheel = tm.RigidWheel(radius=0.5, width=0.3)
+    return tm.traction_curve("wong_reece", wheel, _soil(), 3e3, slip).net_traction

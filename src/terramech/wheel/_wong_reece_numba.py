@@ -39,6 +39,7 @@ chunks over processes anyway.
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 import numba
@@ -698,8 +699,9 @@ def solve(
     return theta1, out, status
 
 
-#: (workers, the pool) of :func:`solve_threads`, made at its first call with blocks > 1.
-_pool: tuple[int, Any] | None = None
+#: (process id, workers, the pool) of :func:`solve_threads`, made at its first call with
+#: blocks > 1 in a process.
+_pool: tuple[int, int, Any] | None = None
 
 
 def solve_threads(*args: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -726,11 +728,13 @@ def solve_threads(*args: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         kernel(*args[:-1], *bound, theta1, out, status)
 
     if blocks > 1:
-        if _pool is None or _pool[0] < blocks - 1:
+        # a new pool in a forked child too: the parent's threads do not exist there
+        if _pool is None or _pool[0] != os.getpid() or _pool[1] < blocks - 1:
             from concurrent.futures import ThreadPoolExecutor
 
-            _pool = (blocks - 1, ThreadPoolExecutor(blocks - 1, thread_name_prefix="wong_reece"))
-        futures = [_pool[1].submit(run, bound) for bound in bounds[1:]]
+            pool = ThreadPoolExecutor(blocks - 1, thread_name_prefix="wong_reece")
+            _pool = (os.getpid(), blocks - 1, pool)
+        futures = [_pool[2].submit(run, bound) for bound in bounds[1:]]
         run(bounds[0])
         for fut in futures:
             fut.result()

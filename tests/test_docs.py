@@ -26,7 +26,8 @@ def test_readme_quick_start_has_exactly_two_commands():
     cmds = _quickstart()
     assert len(cmds) == 2
     assert "terramech curve" in cmds[0] and "pip install" in cmds[0]
-    assert "[test]" in cmds[1] and cmds[1].rstrip().endswith("pytest")
+    # the whole default suite: plain pytest, or on one xdist worker per core
+    assert "[test]" in cmds[1] and cmds[1].rstrip().endswith(("pytest", "pytest -n auto"))
 
 
 def test_readme_main_job_runs(tmp_path):

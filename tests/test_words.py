@@ -3,7 +3,7 @@
 working notes and data (``shared/...``); papers are cited by authors and title.
 
 Scanned: every .md under docs/ (the generated docs/formats/ pages too), README.md, the
-packaged catalogue data, the registry's reference strings, and the ``--help`` text of every
+packaged catalogue data, the browser pages (templates and script), the registry's reference strings, and the ``--help`` text of every
 CLI command. Every registered model has a docs page.
 """
 
@@ -50,7 +50,17 @@ def test_the_pattern_catches_the_words_and_spares_the_legitimate_ones():
         assert not _hits(fine), fine
 
 
-USER_FILES = sorted([*(ROOT / "docs").rglob("*.md"), ROOT / "README.md", *CATALOGUE.glob("*")])
+WEB_UI = ROOT / "src" / "terramech" / "web" / "ui"
+USER_FILES = sorted(
+    [
+        *(ROOT / "docs").rglob("*.md"),
+        ROOT / "README.md",
+        *CATALOGUE.glob("*"),
+        # the browser pages' words: templates and the script's messages
+        *(WEB_UI / "templates").glob("*.html"),
+        *(WEB_UI / "static").glob("*.js"),
+    ]
+)
 
 
 @pytest.mark.parametrize("path", USER_FILES, ids=lambda p: str(p.relative_to(ROOT)))

@@ -11,13 +11,10 @@ from __future__ import annotations
 
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from terramech.analysis import _parameters
-from terramech.analysis.calibration import CALIBRATION_QUANTITIES, ModelCalibration, calibrate
-from terramech.analysis.measurements import read_measured
 from terramech.cli._app import (
     CaseOpt,
     ConeIndexOpt,
@@ -47,6 +44,9 @@ from terramech.cli._tables import format_number, render_table
 from terramech.errors import ParameterError
 from terramech.terrain.soil import Soil
 from terramech.units import parse_quantity, parse_quantity_list
+
+if TYPE_CHECKING:  # the analysis layer (scipy.stats) loads when calibrate runs, not at startup
+    from terramech.analysis.calibration import ModelCalibration
 
 __all__ = ["calibrate_command"]
 
@@ -90,6 +90,8 @@ def _pairs(texts: list[str] | None, flag: str, example: str) -> dict[str, str]:
 
 
 def _stats_rows(cal: ModelCalibration, held: bool) -> list[list[str]]:
+    from terramech.analysis.calibration import CALIBRATION_QUANTITIES
+
     rows = []
     for q, f in (cal.holdout if held else cal.fit).items():
         unit, scale = _SHOW.get(CALIBRATION_QUANTITIES[q], ("-", 1.0))
@@ -110,6 +112,8 @@ def _stats_rows(cal: ModelCalibration, held: bool) -> list[list[str]]:
 
 def calibration_table(cal: ModelCalibration, case_text: list[tuple[str, str]]) -> str:
     """The human-readable output: what was fitted, the estimates, the statistics."""
+    from terramech.analysis.calibration import CALIBRATION_QUANTITIES
+
     loads = ", ".join(format_number(w / 1e3) for w in cal.calibration_loads) + " kN"
     held = ", ".join(format_number(w / 1e3) for w in cal.holdout_loads) + " kN"
     head = [
@@ -268,6 +272,11 @@ def calibrate_command(
     plot: PlotOpt = None,
 ) -> None:
     """Calibrate a model's soil fields or options to measured traction, torque, sinkage."""
+    # The analysis layer (scipy.stats) loads here, not when the CLI starts.
+    from terramech.analysis import _parameters
+    from terramech.analysis.calibration import CALIBRATION_QUANTITIES, calibrate
+    from terramech.analysis.measurements import read_measured
+
     case = build_case(
         case_file=case_file,
         model=model,

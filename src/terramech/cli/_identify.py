@@ -15,18 +15,20 @@ import tomllib
 from collections.abc import Mapping
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from terramech import catalogue, schema
 from terramech._files import read_capped
-from terramech.analysis import identify as idf
 from terramech.cli._app import PlotOpt, _as_json, _emit, _header, _save, app
 from terramech.cli._tables import format_number, render_table
 from terramech.errors import ParameterError
 from terramech.terrain.soil import Soil
 from terramech.units import parse_quantity
+
+if TYPE_CHECKING:  # the analysis layer (scipy.stats) loads when identify runs, not at startup
+    from terramech.analysis import identify as idf
 
 __all__ = ["identify_command"]
 
@@ -253,6 +255,8 @@ def identify_command(
             suffix, IdentifyFormat.table
         )
     base = _read_base(soil_in) if soil_in is not None else None
+    from terramech.analysis import identify as idf
+
     result = _run(kind, file, coverage, envelope, depth, cone_area, cohesion, bulk_density)
     fields, provenance = idf.merge_fields(result, base=base)
     missing = [k for k in ("k_c", "k_phi", "n", "cohesion", "friction_angle") if k not in fields]
@@ -285,6 +289,8 @@ def _run(
     cohesion: str | None,
     bulk_density: str | None,
 ) -> idf.Identification:
+    from terramech.analysis import identify as idf
+
     if kind is Kind.bevameter:
         c = None if cohesion is None else parse_quantity(cohesion, "Pa", "--cohesion")
         rho = (

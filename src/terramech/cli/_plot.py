@@ -28,7 +28,6 @@ from typing import Annotated, Any
 import numpy as np
 import typer
 
-from terramech.analysis.measurements import MEASURABLE, read_measured
 from terramech.cli._app import _figure, _save, app
 from terramech.cli._tables import display, force_unit, format_number
 from terramech.curve import QUANTITIES, TractionCurve
@@ -105,6 +104,8 @@ def _from_curve(c: TractionCurve, fallback: str, label: str | None = None) -> Se
 def _from_points(columns: dict[str, np.ndarray], name: str, x_name: str = "slip") -> Series:
     x = np.asarray(columns[x_name], dtype=float)[None, :]
     values = {q: np.asarray(v, dtype=float)[None, :] for q, v in columns.items()}
+    from terramech.analysis.measurements import MEASURABLE  # the analysis layer, when used
+
     units = {q: MEASURABLE.get(q, "N") for q in columns}
     return Series([f"{name} (measured)"], x_name, x, values, units, points=True)
 
@@ -158,6 +159,8 @@ def read_series(path: Path) -> list[Series]:
         return out
     if path.suffix.lower() != ".csv":
         raise ParameterError(f"{path}: terramech plot reads .json and .csv files")
+    from terramech.analysis.measurements import read_measured  # the analysis layer, when used
+
     text = path.read_text(encoding="utf-8-sig")
     header = next((ln for ln in text.splitlines() if ln.strip() and not ln.startswith("#")), "")
     names = [h.split("[")[0].strip() for h in header.split(",")]

@@ -14,7 +14,6 @@ import warnings
 from collections.abc import Callable
 
 import numpy as np
-from scipy.optimize import brentq
 
 from terramech.errors import OutOfRangeWarning, TerramechError
 
@@ -63,6 +62,8 @@ def self_propelled_slip(
     linear = float(s[k] + (s[k + 1] - s[k]) * (0.0 - nt[k]) / (nt[k + 1] - nt[k]))
     if net_at is None:
         return linear, "interpolated"
+    from scipy.optimize import brentq  # ~0.3 s to import: only when a root is refined
+
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", OutOfRangeWarning)  # already said for the grid

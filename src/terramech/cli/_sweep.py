@@ -10,16 +10,17 @@ import shutil
 import sys
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from terramech._files import check_output_path
-from terramech.analysis.sweep import SweepResult, read_manifest, run
 from terramech.cli._app import CliFailure, _header, app
 from terramech.cli._simulate import _progress
 from terramech.errors import ParameterError
-from terramech.sweepfile import load_sweep_case
+
+if TYPE_CHECKING:  # the analysis layer (scipy.stats, Dask) loads when sweep runs
+    from terramech.analysis.sweep import SweepResult
 
 __all__ = ["sweep_command"]
 
@@ -179,6 +180,9 @@ def sweep_command(
         _need_pyarrow()
     check_output_path(out, what="--output")
     store = chunks if chunks is not None else out.with_name(out.name + ".chunks")
+    from terramech.analysis.sweep import read_manifest, run
+    from terramech.sweepfile import load_sweep_case  # imports the analysis layer
+
     design = load_sweep_case(case)
     if resume and read_manifest(store) is None:
         raise ParameterError(

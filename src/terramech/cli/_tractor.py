@@ -10,13 +10,6 @@ import numpy as np
 import typer
 
 from terramech import catalogue
-from terramech.analysis import (
-    calibrate_adjustment_factor,
-    compare,
-    identity_test,
-    peak_slip_ratio,
-    read_measurements,
-)
 from terramech.casefile import load_tractor_file
 from terramech.cli._app import (
     FormatOpt,
@@ -258,6 +251,15 @@ def tractor_command(
         f"limit       at most {sw.limits['max_drawbar_force'] / 1e3:.4g} kN drawbar pull on "
         f"this soil (at rear slip {sw.limits['rear_slip_at_max']:.3f}; engine power aside)",
     ]
+    # The analysis layer (scipy.stats) loads here, when a tractor is solved, not at startup.
+    from terramech.analysis import (
+        calibrate_adjustment_factor,
+        compare,
+        identity_test,
+        peak_slip_ratio,
+        read_measurements,
+    )
+
     mask = st.rear_slip > 0.03
     if np.count_nonzero(mask) >= 3:
         pk = peak_slip_ratio(st.slip_ratio[mask], st.drawbar_force[mask])

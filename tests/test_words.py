@@ -3,8 +3,8 @@
 working notes and data (``shared/...``); papers are cited by authors and title.
 
 Scanned: every .md under docs/ (the generated docs/formats/ pages too), README.md, the
-packaged catalogue data, the browser pages (templates and script), the registry's reference strings, and the ``--help`` text of every
-CLI command. Every registered model has a docs page.
+packaged catalogue data, the browser pages (templates and script), the registry's reference
+strings, and the ``--help`` text of every CLI command. Every registered model has a docs page.
 """
 
 from __future__ import annotations

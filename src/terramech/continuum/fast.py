@@ -228,10 +228,10 @@ _ARGS = {
 }
 
 
-def _kernel(wp: Any, func: Any, dim: int) -> Any:
-    """Compile ``func`` as a Warp kernel of dimension ``dim``, each argument typed by its
-    name (:data:`_ARGS`; set here, not in the signature, so that type checkers never see
-    Warp's call-expression annotations)."""
+def _kernel(wp: Any, func: Any, dim: int, module: str | None = None) -> Any:
+    """Compile ``func`` as a Warp kernel of dimension ``dim`` (in the Warp module ``module``,
+    by default ``func``'s), each argument typed by its name (:data:`_ARGS`; set here, not in
+    the signature, so that type checkers never see Warp's call-expression annotations)."""
     f8, i4 = wp.float64, wp.int32
     vec, mat = (wp.vec2d, wp.mat22d) if dim == 2 else (wp.vec3d, wp.mat33d)
     grid, slots = (wp.array2d, wp.array3d) if dim == 2 else (wp.array3d, wp.array4d)
@@ -241,7 +241,7 @@ def _kernel(wp: Any, func: Any, dim: int) -> Any:
     types |= {f"grid {k}": grid(dtype=t) for k, t in (("vec", vec), ("f8", f8), ("i4", i4))}
     of = {name: types[kind] for kind, names in _ARGS.items() for name in names.split()}
     func.__annotations__ = {a: of[a] for a in inspect.signature(func).parameters}
-    return wp.kernel(func)
+    return wp.kernel(func, module=module)
 
 
 @cache
@@ -769,29 +769,6 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     rim_friction.__annotations__ = {"par": arr_f, "rx": f8, "ry": f8}
     rim_friction = wp.func(rim_friction)
 
-    def p2g(x, v, C, sigma, J, mass, vol0, dx, dt, start, slot, gm, gp, err):  # pragma: no cover
-        p = wp.tid() + start
-        inv = f8(1.0) / dx
-        xs = x[p] * inv
-        bx = int(wp.floor(xs[0] - f8(0.5)))
-        by = int(wp.floor(xs[1] - f8(0.5)))
-        if bx < 0 or by < 0 or bx + 2 >= gm.shape[1] or by + 2 >= gm.shape[2]:
-            err[0] = 1  # off the grid (or not finite): WarpMPM.step raises
-            return
-        fx = xs - vec2(f8(bx), f8(by))
-        wx = bspline(fx[0])
-        wy = bspline(fx[1])
-        m = mass[p]
-        affine = (-dt * f8(4.0) * inv * inv * vol0[p] * J[p]) * sigma[p] + m * C[p]
-        mv = m * v[p]
-        offs = wp.vec3d(f8(0.0), f8(1.0), f8(2.0))  # (f8(i) would retype the loop variable)
-        for i in range(3):
-            for j in range(3):
-                w = wx[i] * wy[j]
-                dpos = (vec2(offs[i], offs[j]) - fx) * dx
-                wp.atomic_add(gm, slot, bx + i, by + j, w * m)
-                wp.atomic_add(gp, slot, bx + i, by + j, w * (mv + affine * dpos))
-
     def grid(
         gm, gp, slots, row0, dx, dt, gravity, par, sticky, lo, hix, hiy, gv, gimp, gmass, gfn, gft
     ):  # pragma: no cover
@@ -981,13 +958,64 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
             Fe[p] = F
         sigma[p] = s1 * P1 + s2 * P2
 
-    kernels = {"p2g": _kernel(wp, p2g, 2), "grid": _kernel(wp, grid, 2), "g2p": _kernel(wp, g2p, 2)}
-    kernels["cap_return"] = cap_return  # wp.funcs, not kernels (fast3d's G2P calls them)
-    kernels["pq_return"] = pq_return
-    kernels["principal_return"] = principal_return
-    kernels["bspline"] = bspline
-    kernels["rim_friction"] = rim_friction
+    # wp.funcs, not kernels (fast3d's kernels call them)
+    kernels = {"cap_return": cap_return, "pq_return": pq_return, "bspline": bspline}
+    kernels |= {"principal_return": principal_return, "rim_friction": rim_friction}
+    kernels |= _stage_kernels(wp, 2, kernels, __name__)
+    kernels |= {"grid": _kernel(wp, grid, 2), "g2p": _kernel(wp, g2p, 2)}
     return wp, kernels
+
+
+def _stage_kernels(wp: Any, dim: int, funcs: dict[str, Any], module: str) -> dict[str, Any]:
+    """The step's kernels for the spatial dimension ``dim`` (2 or 3), compiled into the Warp
+    module ``module``: one source for both dimensions, ``dim`` a compile-time constant
+    (``wp.static``), so that each dimension's kernel does the arithmetic of its own in the
+    same order as if it were written out for it. ``funcs``: the ``wp.func`` s they call."""
+    f8 = wp.float64
+    ivec = wp.vec2i if dim == 2 else wp.vec3i
+    vec = wp.vec2d if dim == 2 else wp.vec3d
+    wmat = wp.types.matrix(shape=(dim, 3), dtype=f8)
+    bspline = funcs["bspline"]
+
+    def p2g(x, v, C, sigma, J, mass, vol0, dx, dt, start, slot, gm, gp, err):  # pragma: no cover
+        p = wp.tid() + start
+        inv = f8(1.0) / dx
+        xs = x[p] * inv
+        b = ivec(0)  # the base node of the 3^d-node stencil
+        fx = vec(xs)  # the position from it [dx]
+        W = wmat()  # row a: the B-spline weights along axis a
+        off = False
+        for a in range(dim):
+            b[a] = int(wp.floor(xs[a] - f8(0.5)))
+            fx[a] = xs[a] - f8(b[a])
+            W[a] = bspline(fx[a])
+            off = off or b[a] < 0 or b[a] + 2 >= gm.shape[a + 1]
+        if off:
+            err[0] = 1  # off the grid (or not finite): the solver's step raises
+            return
+        m = mass[p]
+        affine = (-dt * f8(4.0) * inv * inv * vol0[p] * J[p]) * sigma[p] + m * C[p]
+        mv = m * v[p]
+        for i in range(3):
+            for j in range(3):
+                for k in range(wp.static(3 ** (dim - 2))):
+                    o = wp.vec3i(i, j, k)
+                    w = W[0, i] * W[1, j]
+                    dpos = vec(f8(0.0))
+                    for a in range(dim):
+                        dpos[a] = (f8(o[a]) - fx[a]) * dx
+                    if wp.static(dim == 3):
+                        w = w * W[2, k]
+                    wm = w * m
+                    wq = w * (mv + affine * dpos)
+                    if wp.static(dim == 3):
+                        wp.atomic_add(gm, slot, b[0] + i, b[1] + j, b[2] + k, wm)
+                        wp.atomic_add(gp, slot, b[0] + i, b[1] + j, b[2] + k, wq)
+                    else:
+                        wp.atomic_add(gm, slot, b[0] + i, b[1] + j, wm)
+                        wp.atomic_add(gp, slot, b[0] + i, b[1] + j, wq)
+
+    return {"p2g": _kernel(wp, p2g, dim, module)}
 
 
 def _cap_constants(m: DruckerPrager | DruckerPragerCap) -> tuple[int, Array, Array, Array]:

@@ -192,32 +192,6 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     }  # fmt: skip
     off_grid = wp.func(off_grid)
 
-    def p2g(x, v, C, sigma, J, mass, vol0, dx, dt, start, slot, gm, gp, err):  # pragma: no cover
-        p = wp.tid() + start
-        inv = f8(1.0) / dx
-        xs = x[p] * inv
-        bx = int(wp.floor(xs[0] - f8(0.5)))
-        by = int(wp.floor(xs[1] - f8(0.5)))
-        bz = int(wp.floor(xs[2] - f8(0.5)))
-        if off_grid(bx, by, bz, gm.shape[1], gm.shape[2], gm.shape[3]):
-            err[0] = 1  # off the grid (or not finite): WarpMPM3D.step raises
-            return
-        fx = xs - vec3(f8(bx), f8(by), f8(bz))
-        wx = bspline(fx[0])
-        wy = bspline(fx[1])
-        wz = bspline(fx[2])
-        m = mass[p]
-        affine = (-dt * f8(4.0) * inv * inv * vol0[p] * J[p]) * sigma[p] + m * C[p]
-        mv = m * v[p]
-        offs = vec3(f8(0.0), f8(1.0), f8(2.0))  # (f8(i) would retype the loop variable)
-        for i in range(3):
-            for j in range(3):
-                for k in range(3):
-                    w = wx[i] * wy[j] * wz[k]
-                    dpos = (vec3(offs[i], offs[j], offs[k]) - fx) * dx
-                    wp.atomic_add(gm, slot, bx + i, by + j, bz + k, w * m)
-                    wp.atomic_add(gp, slot, bx + i, by + j, bz + k, w * (mv + affine * dpos))
-
     def grid(
         gm,
         gp,
@@ -455,7 +429,8 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
             Fe[p] = F
         sigma[p] = s1 * P1 + s2 * P2 + s3 * P3
 
-    kernels = {"p2g": _kernel(wp, p2g, 3), "grid": _kernel(wp, grid, 3), "g2p": _kernel(wp, g2p, 3)}
+    kernels = fast._stage_kernels(wp, 3, shared, __name__)
+    kernels |= {"grid": _kernel(wp, grid, 3), "g2p": _kernel(wp, g2p, 3)}
 
     def contact_sums(gfn, gft, gkind, dx, cx, cy, pi, scale, nb, sums, bins):  # pragma: no cover
         """The sums of ``RigidWheel.contact_sums`` over the contact nodes (see _SUMS)."""

@@ -228,13 +228,15 @@ _ARGS = {
 }
 
 
-def _kernel(wp: Any, func: Any, dim: int, module: str | None = None) -> Any:
+def _kernel(wp: Any, func: Any, dim: int, module: str | None = None, lifted: bool = True) -> Any:
     """Compile ``func`` as a Warp kernel of dimension ``dim`` (in the Warp module ``module``,
     by default ``func``'s), each argument typed by its name (:data:`_ARGS`; set here, not in
-    the signature, so that type checkers never see Warp's call-expression annotations)."""
+    the signature, so that type checkers never see Warp's call-expression annotations).
+    The node grids are 3D arrays in either dimension (``lifted``; 2D: a last axis of 1)."""
     f8, i4 = wp.float64, wp.int32
     vec, mat = (wp.vec2d, wp.mat22d) if dim == 2 else (wp.vec3d, wp.mat33d)
-    grid, slots = (wp.array2d, wp.array3d) if dim == 2 else (wp.array3d, wp.array4d)
+    lift = lifted or dim == 3
+    grid, slots = (wp.array3d, wp.array4d) if lift else (wp.array2d, wp.array3d)
     types = {"f8": f8, "i4": i4, "slots f8": slots(dtype=f8), "slots vec": slots(dtype=vec)}
     types |= {f"{k}[]": wp.array(dtype=t) for k, t in (("vec", vec), ("mat", mat))}
     types |= {f"{k}[]": wp.array(dtype=t) for k, t in (("f8", f8), ("i4", i4))}
@@ -769,81 +771,6 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     rim_friction.__annotations__ = {"par": arr_f, "rx": f8, "ry": f8}
     rim_friction = wp.func(rim_friction)
 
-    def grid(
-        gm, gp, slots, row0, dx, dt, gravity, par, sticky, lo, hix, hiy, gv, gimp, gmass, gfn, gft
-    ):  # pragma: no cover
-        a, j = wp.tid()
-        i = a + row0
-        m = f8(0.0)
-        mom = vec2(f8(0.0), f8(0.0))
-        for s in range(slots):
-            m += gm[s, i, j]
-            mom += gp[s, i, j]
-            gm[s, i, j] = f8(0.0)
-            gp[s, i, j] = vec2(f8(0.0), f8(0.0))
-        vx = f8(0.0)
-        vy = f8(0.0)
-        if m > f8(0.0):
-            vx = mom[0] / m
-            vy = mom[1] / m - dt * gravity
-        vx = vx * par[0]  # the damping factor exp(-damping dt), or 1
-        vy = vy * par[0]
-        xi = f8(i) * dx
-        yj = f8(j) * dx
-        # rigid wheel (par: 1, active, cx, cy, vy, V, Omega, R, mu, law, entry angle,
-        # travelled angle, K_j, A, B; RigidWheel.kernel_parameters): grid-node contact with
-        # Coulomb or regularised friction (terramech.continuum.contact)
-        fn = vec2(f8(0.0), f8(0.0))
-        ft = vec2(f8(0.0), f8(0.0))
-        if par[1] != f8(0.0) and m > f8(0.0):
-            rx = xi - par[2]
-            ry = yj - par[3]
-            dist = wp.sqrt(rx * rx + ry * ry)
-            if dist < par[7] and dist > f8(0.0):
-                n = vec2(rx / dist, ry / dist)
-                vw = vec2(par[5] + par[6] * ry, par[4] - par[6] * rx)
-                vr = vec2(vx, vy) - vw
-                vn = wp.dot(vr, n)
-                if vn < f8(0.0):
-                    vt = vr - vn * n
-                    vtn = wp.sqrt(vt[0] * vt[0] + vt[1] * vt[1])
-                    keep = f8(0.0)
-                    if vtn > f8(0.0):
-                        mu = par[8]
-                        if par[9] != f8(0.0):  # the regularised law
-                            mu = rim_friction(par, rx, ry)
-                        keep = wp.max(f8(0.0), f8(1.0) - mu * -vn / vtn)
-                    vt_new = vt * keep
-                    vx = vw[0] + vt_new[0]
-                    vy = vw[1] + vt_new[1]
-                    fn = (m * vn / dt) * n
-                    ft = -(m / dt) * (vt_new - vt)
-        gfn[i, j] = fn
-        gft[i, j] = ft
-        bx = vx
-        by = vy
-        eps = f8(1e-9) * dx
-        left = xi <= lo + eps
-        right = xi >= hix - eps
-        floor = yj <= lo + eps
-        top = yj >= hiy - eps
-        if sticky != 0:
-            if left or right or floor or top:
-                vx = f8(0.0)
-                vy = f8(0.0)
-        else:
-            if left and vx < f8(0.0):
-                vx = f8(0.0)
-            if right and vx > f8(0.0):
-                vx = f8(0.0)
-            if floor and vy < f8(0.0):
-                vy = f8(0.0)
-            if top and vy > f8(0.0):
-                vy = f8(0.0)
-        gv[i, j] = vec2(vx, vy)
-        gimp[i, j] = m * vec2(vx - bx, vy - by)
-        gmass[i, j] = m
-
     def g2p(
         gv,
         dx,
@@ -962,7 +889,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     kernels = {"cap_return": cap_return, "pq_return": pq_return, "bspline": bspline}
     kernels |= {"principal_return": principal_return, "rim_friction": rim_friction}
     kernels |= _stage_kernels(wp, 2, kernels, __name__)
-    kernels |= {"grid": _kernel(wp, grid, 2), "g2p": _kernel(wp, g2p, 2)}
+    kernels["g2p"] = _kernel(wp, g2p, 2, lifted=False)
     return wp, kernels
 
 
@@ -972,16 +899,15 @@ def _stage_kernels(wp: Any, dim: int, funcs: dict[str, Any], module: str) -> dic
     (``wp.static``), so that each dimension's kernel does the arithmetic of its own in the
     same order as if it were written out for it. ``funcs``: the ``wp.func`` s they call."""
     f8 = wp.float64
-    ivec = wp.vec2i if dim == 2 else wp.vec3i
     vec = wp.vec2d if dim == 2 else wp.vec3d
     wmat = wp.types.matrix(shape=(dim, 3), dtype=f8)
-    bspline = funcs["bspline"]
+    bspline, rim_friction = funcs["bspline"], funcs["rim_friction"]
 
     def p2g(x, v, C, sigma, J, mass, vol0, dx, dt, start, slot, gm, gp, err):  # pragma: no cover
         p = wp.tid() + start
         inv = f8(1.0) / dx
         xs = x[p] * inv
-        b = ivec(0)  # the base node of the 3^d-node stencil
+        b = wp.vec3i(0)  # the base node of the 3^d-node stencil
         fx = vec(xs)  # the position from it [dx]
         W = wmat()  # row a: the B-spline weights along axis a
         off = False
@@ -1001,21 +927,155 @@ def _stage_kernels(wp: Any, dim: int, funcs: dict[str, Any], module: str) -> dic
                 for k in range(wp.static(3 ** (dim - 2))):
                     o = wp.vec3i(i, j, k)
                     w = W[0, i] * W[1, j]
+                    if wp.static(dim == 3):
+                        w = w * W[2, k]
                     dpos = vec(f8(0.0))
                     for a in range(dim):
                         dpos[a] = (f8(o[a]) - fx[a]) * dx
-                    if wp.static(dim == 3):
-                        w = w * W[2, k]
-                    wm = w * m
-                    wq = w * (mv + affine * dpos)
-                    if wp.static(dim == 3):
-                        wp.atomic_add(gm, slot, b[0] + i, b[1] + j, b[2] + k, wm)
-                        wp.atomic_add(gp, slot, b[0] + i, b[1] + j, b[2] + k, wq)
-                    else:
-                        wp.atomic_add(gm, slot, b[0] + i, b[1] + j, wm)
-                        wp.atomic_add(gp, slot, b[0] + i, b[1] + j, wq)
+                    n = b + o
+                    wp.atomic_add(gm, slot, n[0], n[1], n[2], w * m)
+                    wp.atomic_add(gp, slot, n[0], n[1], n[2], w * (mv + affine * dpos))
 
-    return {"p2g": _kernel(wp, p2g, dim, module)}
+    def grid(
+        gm,
+        gp,
+        slots,
+        row0,
+        dx,
+        dt,
+        gravity,
+        par,
+        sticky,
+        sym,
+        pad,
+        lo,
+        hix,
+        hiy,
+        hiz,
+        gv,
+        gimp,
+        gmass,
+        gfn,
+        gft,
+        gkind,
+    ):  # pragma: no cover
+        r, j, k = wp.tid()
+        i = r + row0
+        if sym != 0 and k < pad:
+            return  # a ghost: folded into, and written by, its mirror node's thread
+        m = f8(0.0)
+        mom = vec(f8(0.0))
+        for s in range(slots):
+            m += gm[s, i, j, k]
+            mom += gp[s, i, j, k]
+            gm[s, i, j, k] = f8(0.0)
+            gp[s, i, j, k] = vec(f8(0.0))
+        wgt = f8(1.0)
+        mirror = wp.int32(-1)
+        # 3D: the fold about the symmetry plane (a node k dx above it adds its mirror ghost);
+        # a wp.static test on its own (in an 'and' the 2D kernel would compile the body)
+        if wp.static(dim == 3):  # noqa: SIM102
+            if sym != 0:
+                if k == pad:
+                    m = f8(2.0) * m
+                    mom = vec(f8(2.0) * mom[0], f8(2.0) * mom[1], f8(0.0))
+                    wgt = f8(0.5)
+                elif k <= 2 * pad:
+                    mirror = 2 * pad - k
+                    mg = f8(0.0)
+                    mo = vec(f8(0.0))
+                    for s in range(slots):
+                        mg += gm[s, i, j, mirror]
+                        mo += gp[s, i, j, mirror]
+                        gm[s, i, j, mirror] = f8(0.0)
+                        gp[s, i, j, mirror] = vec(f8(0.0))
+                    m = m + mg
+                    mom = mom + vec(mo[0], mo[1], -mo[2])
+        vel = vec(f8(0.0))
+        if m > f8(0.0):
+            vel = mom / m
+            vel[1] = vel[1] - dt * gravity
+        vel = vel * par[0]  # the damping factor exp(-damping dt), or 1
+        pos = wp.vec3d(f8(i) * dx, f8(j) * dx, f8(k) * dx)
+        # rigid wheel (par: 1, active, cx, cy, vy, V, Omega, R, mu, law, entry angle,
+        # travelled angle, K_j, A, B; RigidWheel.kernel_parameters; 3D: 15, the face's z):
+        # grid-node contact with Coulomb or regularised friction (terramech.continuum.contact)
+        fn = vec(f8(0.0))
+        ft = vec(f8(0.0))
+        kind = wp.int32(0)
+        if par[1] != f8(0.0) and m > f8(0.0):
+            rx = pos[0] - par[2]
+            ry = pos[1] - par[3]
+            dist = wp.sqrt(rx * rx + ry * ry)
+            drim = par[7] - dist
+            inside = drim > f8(0.0)
+            face = False  # 3D: the side face, by the nearer surface
+            if wp.static(dim == 3):
+                dface = par[15] - pos[2]
+                inside = inside and dface > f8(-0.5) * dx
+                face = dface < drim
+            if inside and (face or dist > f8(0.0)):
+                n = vec(f8(0.0))
+                n[0] = rx / dist
+                n[1] = ry / dist
+                if wp.static(dim == 3):  # noqa: SIM102
+                    if face:
+                        n = vec(f8(0.0), f8(0.0), f8(1.0))
+                vw = vec(f8(0.0))
+                vw[0] = par[5] + par[6] * ry
+                vw[1] = par[4] - par[6] * rx
+                vr = vel - vw
+                vn = wp.dot(vr, n)
+                if vn < f8(0.0):
+                    vt = vr - vn * n
+                    vtn = f8(0.0)
+                    if wp.static(dim == 3):
+                        vtn = wp.sqrt(wp.dot(vt, vt))
+                    else:
+                        vtn = wp.sqrt(vt[0] * vt[0] + vt[1] * vt[1])
+                    keep = f8(0.0)
+                    if vtn > f8(0.0):
+                        mu = par[8]
+                        if par[9] != f8(0.0) and not face:  # the rim's regularised law
+                            mu = rim_friction(par, rx, ry)
+                        keep = wp.max(f8(0.0), f8(1.0) - mu * -vn / vtn)
+                    vt_new = vt * keep
+                    vel = vw + vt_new
+                    mw = m * wgt
+                    fn = (mw * vn / dt) * n
+                    ft = -(mw / dt) * (vt_new - vt)
+                    kind = 1
+                    if face:
+                        kind = 2
+        gfn[i, j, k] = fn
+        gft[i, j, k] = ft
+        gkind[i, j, k] = kind
+        # the walls (slip: the component into a wall zeroed; sticky: every component on one)
+        before = vel
+        eps = f8(1e-9) * dx
+        hi = wp.vec3d(hix, hiy, hiz)
+        wall = False
+        for a in range(dim):
+            low = pos[a] <= lo + eps and (a < 2 or sym == 0)  # (no wall on the plane)
+            high = pos[a] >= hi[a] - eps
+            wall = wall or low or high
+            if sticky == 0:
+                if low and vel[a] < f8(0.0):
+                    vel[a] = f8(0.0)
+                if high and vel[a] > f8(0.0):
+                    vel[a] = f8(0.0)
+        if sticky != 0 and wall:
+            vel = vec(f8(0.0))
+        gimp[i, j, k] = (m * wgt) * (vel - before)
+        gmass[i, j, k] = m * wgt
+        if wp.static(dim == 3):
+            if sym != 0 and k == pad:
+                vel[2] = f8(0.0)  # the plane: normal velocity zero
+            if mirror >= 0:
+                gv[i, j, mirror] = vec(vel[0], vel[1], -vel[2])
+        gv[i, j, k] = vel
+
+    return {"p2g": _kernel(wp, p2g, dim, module), "grid": _kernel(wp, grid, dim, module)}
 
 
 def _cap_constants(m: DruckerPrager | DruckerPragerCap) -> tuple[int, Array, Array, Array]:
@@ -1113,7 +1173,8 @@ class _HostStepper(ParticleSums):
 
     def _grids(self, shape: tuple[int, ...], vec: Any, npar: int) -> None:
         """The device's grids: private P2G grids (one a slab), node velocity, wall impulse,
-        node mass, contact forces; the parameter, surface-code and error arrays."""
+        node mass, contact forces and kinds; the parameter, surface-code and error arrays.
+        ``_kg``: the grids by the kernels' names as they take them (2D: a last axis of 1)."""
         wp, dev, f8 = self._wp, self.device, self._wp.float64
         self._gm = wp.zeros((self.threads, *shape), dtype=f8, device=dev)
         self._gp = wp.zeros((self.threads, *shape), dtype=vec, device=dev)
@@ -1121,6 +1182,11 @@ class _HostStepper(ParticleSums):
             wp.zeros(shape, dtype=vec, device=dev) for _ in range(4)
         )
         self._gmass = wp.zeros(shape, dtype=f8, device=dev)
+        self._gkind = wp.zeros(shape, dtype=wp.int32, device=dev)
+        names = ("gm", "gp", "gv", "gimp", "gmass", "gfn", "gft", "gkind")
+        self._kg = {n: getattr(self, f"_{n}") for n in names}
+        if len(shape) == 2:
+            self._kg = {n: g.reshape((*g.shape, 1)) for n, g in self._kg.items()}
         self._par = wp.zeros(npar, dtype=f8, device=dev)
         self._surf = wp.zeros(self.n_particles, dtype=wp.int32, device=dev)
         self._err = wp.zeros(1, dtype=wp.int32, device=dev)  # a particle left the grid
@@ -1138,13 +1204,15 @@ class _HostStepper(ParticleSums):
                 wall |= nodes[:, a] <= self.lo + tol
         return np.flatnonzero(wall)
 
-    def _record(self, m: Any, grid_args: Any, g2p_state: list[str], shape: tuple[int, ...]) -> None:
+    def _record(self, ref: Any, g2p_state: list[str], sym: int = 0, pad: int = 0) -> None:
         """Record each slab's P2G, grid and G2P launches and start the host threads.
 
-        ``grid_args(r0)``: the grid kernel's arguments for the slab from row ``r0``;
-        ``g2p_state``: the particle arrays the G2P kernel takes after its model constants.
+        ``ref``: the reference solver (model, gravity, walls); ``g2p_state``: the particle
+        arrays the G2P kernel takes after its model constants; ``sym``, ``pad``: 3D's
+        symmetry plane (on or off) and its ghost layers.
         """
-        wp, dev, T, s = self._wp, self.device, self.threads, self._s
+        wp, dev, T, s, g, m = self._wp, self.device, self.threads, self._s, self._kg, ref.model
+        shape = g["gv"].shape
         if isinstance(m, DruckerPrager):
             tb = float(np.tan(np.radians(m.friction_angle)))
             tp = float(np.tan(np.radians(m.dilation_angle)))
@@ -1163,13 +1231,16 @@ class _HostStepper(ParticleSums):
             a, b = int(pcut[k]), int(pcut[k + 1])
             r0, r1 = int(rcut[k]), int(rcut[k + 1])
             p_in = [s["x"], s["v"], s["C"], s["sigma"], s["J"], s["mass"], s["vol0"]]
-            p_in += [self.dx, self.dt, a, k, self._gm, self._gp, self._err]
+            p_in += [self.dx, self.dt, a, k, g["gm"], g["gp"], self._err]
+            g_in = [g["gm"], g["gp"], T, r0, self.dx, self.dt, float(ref.gravity), self._par]
+            g_in += [int(ref.walls == "sticky"), sym, pad, self.lo, *(*self.hi, 0.0)[:3]]
+            g_in += [g[n] for n in ("gv", "gimp", "gmass", "gfn", "gft", "gkind")]
             q_in = [self._gv, self.dx, self.dt, *model, k, *(s[n] for n in g2p_state)]
             q_in += [self._surf, flag, self._cap["hs"], self._cap["hp"], self._cap["cp"], T]
             q_in += [self.n_particles, self._err]
             n_g2p = len(range(k, -(-self.n_particles // _G2P_CHUNK), T)) * _G2P_CHUNK
             dims = [b - a, (r1 - r0, *shape[1:]), n_g2p]
-            args = [p_in, grid_args(r0), q_in]
+            args = [p_in, g_in, q_in]
             self._cmds.append(
                 [
                     wp.launch(self._k[name], dim=d, inputs=i, device=dev, record_cmd=True)
@@ -1300,7 +1371,6 @@ class WarpMPM(_HostStepper):
         ref = reference
         wp = self._begin(ref, threads, device, _kernels)
         self.nx, self.ny = int(ref.nx), int(ref.ny)
-        m = ref.model
         f8, vec2, mat2 = wp.float64, wp.vec2d, wp.mat22d
         put = self._put
         self._s = {
@@ -1321,15 +1391,8 @@ class WarpMPM(_HostStepper):
         ii, jj = np.divmod(np.arange(self.nx * self.ny), self.ny)
         self._nodes = np.stack([ii * self.dx, jj * self.dx], axis=1)
         self._wall_nodes = self._wall_nodes_of(self._nodes, low=2)
-        T = self.threads
-
-        def grid_args(r0: int) -> list[Any]:
-            g_in = [self._gm, self._gp, T, r0, self.dx, self.dt, float(ref.gravity), self._par]
-            g_in += [int(ref.walls == "sticky"), self.lo, *self.hi]
-            return [*g_in, self._gv, self._gimp, self._gmass, self._gfn, self._gft]
-
         state = ["x", "v", "C", "Fe", "J", "fzz", "sigma", "szz", "eps_vp", "eps_qp"]
-        self._record(m, grid_args, state, (self.nx, self.ny))
+        self._record(ref, state)
         # On the CPU a Warp array's .numpy() is a view of its memory: keep the views the host
         # reads and writes every step (the per-step .numpy() and .assign() calls cost about
         # 5 % of a 2D step at dx 10 mm); on CUDA they are copies and are made each step.

@@ -84,7 +84,6 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     # this module's G2P kernel): one cap return for the 2D and the 3D solver
     shared = fast._kernels()[1]
     principal_return, bspline = shared["principal_return"], shared["bspline"]
-    rim_friction = shared["rim_friction"]
 
     def rotation(app, aqq, apq):  # pragma: no cover - runs inside Warp
         """Jacobi rotation (c, s, t) that zeroes a_pq (Numerical Recipes' convention).
@@ -192,143 +191,6 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     }  # fmt: skip
     off_grid = wp.func(off_grid)
 
-    def grid(
-        gm,
-        gp,
-        slots,
-        row0,
-        dx,
-        dt,
-        gravity,
-        par,
-        sticky,
-        sym,
-        pad,
-        lo,
-        hix,
-        hiy,
-        hiz,
-        gv,
-        gimp,
-        gmass,
-        gfn,
-        gft,
-        gkind,
-    ):  # pragma: no cover
-        a, j, k = wp.tid()
-        i = a + row0
-        if sym != 0 and k < pad:
-            return  # a ghost: folded into, and written by, its mirror node's thread
-        m = f8(0.0)
-        mom = vec3(f8(0.0), f8(0.0), f8(0.0))
-        for s in range(slots):
-            m += gm[s, i, j, k]
-            mom += gp[s, i, j, k]
-            gm[s, i, j, k] = f8(0.0)
-            gp[s, i, j, k] = vec3(f8(0.0), f8(0.0), f8(0.0))
-        wgt = f8(1.0)
-        mirror = wp.int32(-1)
-        if sym != 0:
-            if k == pad:
-                m = f8(2.0) * m
-                mom = vec3(f8(2.0) * mom[0], f8(2.0) * mom[1], f8(0.0))
-                wgt = f8(0.5)
-            elif k <= 2 * pad:
-                mirror = 2 * pad - k
-                mg = f8(0.0)
-                mo = vec3(f8(0.0), f8(0.0), f8(0.0))
-                for s in range(slots):
-                    mg += gm[s, i, j, mirror]
-                    mo += gp[s, i, j, mirror]
-                    gm[s, i, j, mirror] = f8(0.0)
-                    gp[s, i, j, mirror] = vec3(f8(0.0), f8(0.0), f8(0.0))
-                m = m + mg
-                mom = mom + vec3(mo[0], mo[1], -mo[2])
-        vel = vec3(f8(0.0), f8(0.0), f8(0.0))
-        if m > f8(0.0):
-            vel = mom / m
-            vel = vec3(vel[0], vel[1] - dt * gravity, vel[2])
-        vel = vel * par[0]  # the damping factor exp(-damping dt), or 1
-        xi = f8(i) * dx
-        yj = f8(j) * dx
-        zk = f8(k) * dx
-        # the half wheel (par[1:15]: RigidWheel.kernel_parameters; par[15]: the face's z)
-        fn = vec3(f8(0.0), f8(0.0), f8(0.0))
-        ft = vec3(f8(0.0), f8(0.0), f8(0.0))
-        kind = wp.int32(0)
-        if par[1] != f8(0.0) and m > f8(0.0):
-            rx = xi - par[2]
-            ry = yj - par[3]
-            dist = wp.sqrt(rx * rx + ry * ry)
-            drim = par[7] - dist
-            dface = par[15] - zk
-            if drim > f8(0.0) and dface > f8(-0.5) * dx:
-                face = dface < drim
-                if face or dist > f8(0.0):
-                    n = vec3(f8(0.0), f8(0.0), f8(1.0))
-                    if not face:
-                        n = vec3(rx / dist, ry / dist, f8(0.0))
-                    vw = vec3(par[5] + par[6] * ry, par[4] - par[6] * rx, f8(0.0))
-                    vr = vel - vw
-                    vn = wp.dot(vr, n)
-                    if vn < f8(0.0):
-                        vt = vr - vn * n
-                        vtn = wp.sqrt(wp.dot(vt, vt))
-                        keep = f8(0.0)
-                        if vtn > f8(0.0):
-                            mu = par[8]
-                            if par[9] != f8(0.0) and not face:  # the rim's regularised law
-                                mu = rim_friction(par, rx, ry)
-                            keep = wp.max(f8(0.0), f8(1.0) - mu * -vn / vtn)
-                        vt_new = vt * keep
-                        vel = vw + vt_new
-                        mw = m * wgt
-                        fn = (mw * vn / dt) * n
-                        ft = -(mw / dt) * (vt_new - vt)
-                        kind = 1
-                        if face:
-                            kind = 2
-        gfn[i, j, k] = fn
-        gft[i, j, k] = ft
-        gkind[i, j, k] = kind
-        before = vel
-        eps = f8(1e-9) * dx
-        left = xi <= lo + eps
-        right = xi >= hix - eps
-        floor = yj <= lo + eps
-        top = yj >= hiy - eps
-        front = sym == 0 and zk <= lo + eps
-        back = zk >= hiz - eps
-        vx = vel[0]
-        vy = vel[1]
-        vz = vel[2]
-        if sticky != 0:
-            if left or right or floor or top or front or back:
-                vx = f8(0.0)
-                vy = f8(0.0)
-                vz = f8(0.0)
-        else:
-            if left and vx < f8(0.0):
-                vx = f8(0.0)
-            if right and vx > f8(0.0):
-                vx = f8(0.0)
-            if floor and vy < f8(0.0):
-                vy = f8(0.0)
-            if top and vy > f8(0.0):
-                vy = f8(0.0)
-            if front and vz < f8(0.0):
-                vz = f8(0.0)
-            if back and vz > f8(0.0):
-                vz = f8(0.0)
-        vel = vec3(vx, vy, vz)
-        gimp[i, j, k] = (m * wgt) * (vel - before)
-        gmass[i, j, k] = m * wgt
-        if sym != 0 and k == pad:
-            vel = vec3(vel[0], vel[1], f8(0.0))  # the plane: normal velocity zero
-        gv[i, j, k] = vel
-        if mirror >= 0:
-            gv[i, j, mirror] = vec3(vel[0], vel[1], -vel[2])
-
     def g2p(
         gv,
         dx,
@@ -430,7 +292,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         sigma[p] = s1 * P1 + s2 * P2 + s3 * P3
 
     kernels = fast._stage_kernels(wp, 3, shared, __name__)
-    kernels |= {"grid": _kernel(wp, grid, 3), "g2p": _kernel(wp, g2p, 3)}
+    kernels["g2p"] = _kernel(wp, g2p, 3)
 
     def contact_sums(gfn, gft, gkind, dx, cx, cy, pi, scale, nb, sums, bins):  # pragma: no cover
         """The sums of ``RigidWheel.contact_sums`` over the contact nodes (see _SUMS)."""
@@ -574,7 +436,6 @@ class WarpMPM3D(_HostStepper):
         self.pad = int(ref.pad)
         self.nodes = np.array(ref.nodes, float)
         self.node_weight = np.array(ref.node_weight, float)
-        m = ref.model
         dev = self.device
         f8, vec3, mat3 = wp.float64, wp.vec3d, wp.mat33d
         put = self._put
@@ -594,7 +455,6 @@ class WarpMPM3D(_HostStepper):
         }
         shape = (self.nx, self.ny, self.nz)
         self._grids(shape, vec3, 16)
-        self._gkind = wp.zeros(shape, dtype=wp.int32, device=dev)
         self._wall_nodes = self._wall_nodes_of(self.nodes, low=2 if self.symmetry else 3)
         self._dwall = wp.array(self._wall_nodes.astype(np.int32), dtype=wp.int32, device=dev)
         self._wsum = wp.zeros(1, dtype=vec3, device=dev)
@@ -603,15 +463,8 @@ class WarpMPM3D(_HostStepper):
         nb = max([int(b._dist_bins) for b in self.bodies], default=1)
         self._bins = wp.zeros(4 * nb, dtype=f8, device=dev)
         self._pre: tuple[Any, ...] | None = None  # the body's state before the last step
-        T = self.threads
-
-        def grid_args(r0: int) -> list[Any]:
-            g_in = [self._gm, self._gp, T, r0, self.dx, self.dt, float(ref.gravity), self._par]
-            g_in += [int(ref.walls == "sticky"), int(self.symmetry), self.pad, self.lo, *self.hi]
-            return [*g_in, self._gv, self._gimp, self._gmass, self._gfn, self._gft, self._gkind]
-
         state = ["x", "v", "C", "Fe", "Qb", "J", "sigma", "eps_vp", "eps_qp"]
-        self._record(m, grid_args, state, shape)
+        self._record(ref, state, int(self.symmetry), self.pad)
 
     # ------------------------------------------------------------------ stepping
     def step(self) -> None:

@@ -46,6 +46,13 @@ The step is :mod:`terramech.continuum.mpm_reference`'s, in float64:
    each particle's update is independent of the thread that makes it, so the split changes
    no result.
 
+The three kernels are written once for this solver and :mod:`terramech.continuum.fast3d`'s
+(``_stage_kernels``): the spatial dimension is a compile-time constant, what only one
+dimension does (3D's symmetry-plane fold, side face and Jacobi eigensolver, 2D's closed form
+and out-of-plane stretch) stands behind ``wp.static`` tests, and the node grids go in as 3D
+arrays (2D: a last axis of 1), so that each dimension's kernel does its own arithmetic in
+the order it did when each was written out (the recorded runs reproduce to the bit).
+
 The cap return is ``constitutive._return_cap`` and ``_newton`` per particle, the same
 arithmetic in the same order: the elastic test against the composite envelope at the old cap
 position ``p_a(eps_v^p)`` (the hardening table interpolated as :func:`numpy.interp` does,
@@ -228,15 +235,14 @@ _ARGS = {
 }
 
 
-def _kernel(wp: Any, func: Any, dim: int, module: str | None = None, lifted: bool = True) -> Any:
+def _kernel(wp: Any, func: Any, dim: int, module: str | None = None) -> Any:
     """Compile ``func`` as a Warp kernel of dimension ``dim`` (in the Warp module ``module``,
     by default ``func``'s), each argument typed by its name (:data:`_ARGS`; set here, not in
     the signature, so that type checkers never see Warp's call-expression annotations).
-    The node grids are 3D arrays in either dimension (``lifted``; 2D: a last axis of 1)."""
+    The node grids are 3D arrays in either dimension (2D: a last axis of 1)."""
     f8, i4 = wp.float64, wp.int32
     vec, mat = (wp.vec2d, wp.mat22d) if dim == 2 else (wp.vec3d, wp.mat33d)
-    lift = lifted or dim == 3
-    grid, slots = (wp.array3d, wp.array4d) if lift else (wp.array2d, wp.array3d)
+    grid, slots = wp.array3d, wp.array4d
     types = {"f8": f8, "i4": i4, "slots f8": slots(dtype=f8), "slots vec": slots(dtype=vec)}
     types |= {f"{k}[]": wp.array(dtype=t) for k, t in (("vec", vec), ("mat", mat))}
     types |= {f"{k}[]": wp.array(dtype=t) for k, t in (("f8", f8), ("i4", i4))}
@@ -248,19 +254,19 @@ def _kernel(wp: Any, func: Any, dim: int, module: str | None = None, lifted: boo
 
 @cache
 def _kernels() -> tuple[Any, dict[str, Any]]:
-    """Import Warp and build the three kernels (once per process).
+    """Import Warp and build the three 2D kernels (once per process).
 
-    The returned dict also holds the cap return's ``wp.func`` under ``"cap_return"``
-    (``(p*, q*, eps_v^p, K', G', hs, hp, cp) -> (p, q, surface code)``) and the return of
-    either soil model under ``"pq_return"``, which the 3D G2P kernel of
-    :mod:`terramech.continuum.fast3d` calls too: one return for both.
+    The returned dict also holds the ``wp.func`` s the kernels of both dimensions call
+    (:func:`_stage_kernels`), among them the cap return under ``"cap_return"`` (``(p*, q*,
+    eps_v^p, K', G', hs, hp, cp) -> (p, q, surface code)``) and the return of either soil
+    model under ``"pq_return"``: one return for both.
     """
     wp = importlib.import_module("warp")
     wp.init()
     # forward only: nothing differentiates through the solver, and the cap return's Newton
     # loops would otherwise get adjoints too
     wp.set_module_options({"enable_backward": False}, module=__name__)
-    f8, vec2, mat2 = wp.float64, wp.vec2d, wp.mat22d
+    f8 = wp.float64
     arr_f = wp.array(dtype=f8)
 
     def bspline(xs):  # pragma: no cover - runs inside Warp
@@ -771,125 +777,10 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     rim_friction.__annotations__ = {"par": arr_f, "rx": f8, "ry": f8}
     rim_friction = wp.func(rim_friction)
 
-    def g2p(
-        gv,
-        dx,
-        dt,
-        K,
-        G,
-        tb,
-        tp,
-        d,
-        cut,
-        tcut,
-        start,
-        x,
-        v,
-        C,
-        Fe,
-        J,
-        fzz,
-        sigma,
-        szz,
-        eps_vp,
-        eps_qp,
-        surf,
-        cap,
-        hs,
-        hp,
-        cp,
-        slabs,
-        n,
-        err,
-    ):  # pragma: no cover
-        # particle chunks dealt round-robin to the host threads (start: this thread's
-        # number), so that the costly cap returns under a wheel are shared among them
-        i = wp.tid()
-        p = ((i // _G2P_CHUNK) * slabs + start) * _G2P_CHUNK + i % _G2P_CHUNK
-        if p >= n:
-            return
-        inv = f8(1.0) / dx
-        xs = x[p] * inv
-        bx = int(wp.floor(xs[0] - f8(0.5)))
-        by = int(wp.floor(xs[1] - f8(0.5)))
-        if bx < 0 or by < 0 or bx + 2 >= gv.shape[0] or by + 2 >= gv.shape[1]:
-            err[0] = 1
-            return
-        fx = xs - vec2(f8(bx), f8(by))
-        wx = bspline(fx[0])
-        wy = bspline(fx[1])
-        vn = vec2(f8(0.0), f8(0.0))
-        B = mat2(f8(0.0), f8(0.0), f8(0.0), f8(0.0))
-        offs = wp.vec3d(f8(0.0), f8(1.0), f8(2.0))
-        for i in range(3):
-            for j in range(3):
-                w = wx[i] * wy[j]
-                dpos = (vec2(offs[i], offs[j]) - fx) * dx
-                vi = gv[bx + i, by + j]
-                vn += w * vi
-                B += w * wp.outer(vi, dpos)
-        Cn = f8(4.0) * inv * inv * B
-        v[p] = vn
-        C[p] = Cn
-        x[p] = x[p] + dt * vn
-        L = wp.identity(n=2, dtype=f8) + dt * Cn
-        Jt = J[p] * wp.determinant(L)
-        Jn = wp.min(Jt, f8(MAX_VOLUME_RATIO))  # separation: constitutive.limit_volume_ratio
-        J[p] = Jn
-        F = L * Fe[p]
-        # principal stretches and directions of b = F F^T (closed form)
-        b = F * wp.transpose(F)
-        half = f8(0.5) * (b[0, 0] - b[1, 1])
-        r = wp.sqrt(half * half + b[0, 1] * b[0, 1])
-        mid = f8(0.5) * (b[0, 0] + b[1, 1])
-        # the first eigenvector (c, s) from a row of b - lambda_2 I or of b - lambda_1 I,
-        # whichever has no cancellation (no atan2, cos, sin); (1, 0) where b is isotropic
-        c = f8(1.0)
-        s = f8(0.0)
-        if r > f8(0.0):
-            if half >= f8(0.0):
-                c = half + r
-                s = b[0, 1]
-            else:
-                c = b[0, 1]
-                s = r - half
-            inv_u = f8(1.0) / wp.sqrt(c * c + s * s)
-            c = c * inv_u
-            s = s * inv_u
-        e1 = f8(0.5) * wp.log(mid + r)
-        e2 = f8(0.5) * wp.log(mid - r)
-        e3 = wp.log(fzz[p])
-        # either soil model's return, in Cauchy stress (moduli K / J and G / J)
-        nn, sp, evp, dq, code = principal_return(
-            vec3(e1, e2, e3), eps_vp[p], K, G, Jn, Jt, tb, tp, d, cut, tcut, cap, hs, hp, cp
-        )
-        eps_vp[p] = evp
-        eps_qp[p] = eps_qp[p] + dq
-        plastic = code != int(ELASTIC)
-        surf[p] = code
-        n1 = nn[0]
-        n2 = nn[1]
-        n3 = nn[2]
-        s1 = sp[0]
-        s2 = sp[1]
-        s3 = sp[2]
-        szz[p] = s3
-        u1 = vec2(c, s)
-        u2 = vec2(-s, c)
-        P1 = wp.outer(u1, u1)
-        P2 = wp.outer(u2, u2)
-        if plastic:
-            fzz[p] = wp.exp(n3)
-            Fe[p] = (wp.exp(n1 - e1) * P1 + wp.exp(n2 - e2) * P2) * F
-        else:  # an elastic step keeps the trial state: F_e = F_e*, fe_zz unchanged
-            Fe[p] = F
-        sigma[p] = s1 * P1 + s2 * P2
-
     # wp.funcs, not kernels (fast3d's kernels call them)
     kernels = {"cap_return": cap_return, "pq_return": pq_return, "bspline": bspline}
     kernels |= {"principal_return": principal_return, "rim_friction": rim_friction}
     kernels |= _stage_kernels(wp, 2, kernels, __name__)
-    kernels["g2p"] = _kernel(wp, g2p, 2, lifted=False)
     return wp, kernels
 
 
@@ -899,22 +790,46 @@ def _stage_kernels(wp: Any, dim: int, funcs: dict[str, Any], module: str) -> dic
     (``wp.static``), so that each dimension's kernel does the arithmetic of its own in the
     same order as if it were written out for it. ``funcs``: the ``wp.func`` s they call."""
     f8 = wp.float64
-    vec = wp.vec2d if dim == 2 else wp.vec3d
+    vec, mat = (wp.vec2d, wp.mat22d) if dim == 2 else (wp.vec3d, wp.mat33d)
     wmat = wp.types.matrix(shape=(dim, 3), dtype=f8)
     bspline, rim_friction = funcs["bspline"], funcs["rim_friction"]
+    principal_return = funcs["principal_return"]
+    sym_eig: Any = funcs.get("sym_eig")  # 3D's eigensolver (fast3d), called behind wp.static
+
+    def cell(xs):  # pragma: no cover - runs inside Warp
+        """The base node of the 3^d-node stencil around ``xs`` [dx] (3D indices, 2D: k 0),
+        the position from it [dx] and the B-spline weights (row a: along axis a)."""
+        b = wp.vec3i(0)
+        fx = vec(xs)
+        W = wmat()
+        for a in range(dim):
+            b[a] = int(wp.floor(xs[a] - f8(0.5)))
+            fx[a] = xs[a] - f8(b[a])
+            W[a] = bspline(fx[a])
+        return b, fx, W
+
+    def weight(W, fx, o, dx):  # pragma: no cover - runs inside Warp
+        """The weight of the stencil's node ``o`` and its offset from the particle [m]."""
+        w = W[0, o[0]] * W[1, o[1]]
+        if wp.static(dim == 3):
+            w = w * W[2, o[2]]
+        dpos = vec(f8(0.0))
+        for a in range(dim):
+            dpos[a] = (f8(o[a]) - fx[a]) * dx
+        return w, dpos
+
+    cell.__annotations__ = {"xs": vec}
+    cell = wp.func(cell)
+    weight.__annotations__ = {"W": wmat, "fx": vec, "o": wp.vec3i, "dx": f8}
+    weight = wp.func(weight)
 
     def p2g(x, v, C, sigma, J, mass, vol0, dx, dt, start, slot, gm, gp, err):  # pragma: no cover
         p = wp.tid() + start
         inv = f8(1.0) / dx
         xs = x[p] * inv
-        b = wp.vec3i(0)  # the base node of the 3^d-node stencil
-        fx = vec(xs)  # the position from it [dx]
-        W = wmat()  # row a: the B-spline weights along axis a
+        b, fx, W = cell(xs)
         off = False
         for a in range(dim):
-            b[a] = int(wp.floor(xs[a] - f8(0.5)))
-            fx[a] = xs[a] - f8(b[a])
-            W[a] = bspline(fx[a])
             off = off or b[a] < 0 or b[a] + 2 >= gm.shape[a + 1]
         if off:
             err[0] = 1  # off the grid (or not finite): the solver's step raises
@@ -926,12 +841,7 @@ def _stage_kernels(wp: Any, dim: int, funcs: dict[str, Any], module: str) -> dic
             for j in range(3):
                 for k in range(wp.static(3 ** (dim - 2))):
                     o = wp.vec3i(i, j, k)
-                    w = W[0, i] * W[1, j]
-                    if wp.static(dim == 3):
-                        w = w * W[2, k]
-                    dpos = vec(f8(0.0))
-                    for a in range(dim):
-                        dpos[a] = (f8(o[a]) - fx[a]) * dx
+                    w, dpos = weight(W, fx, o, dx)
                     n = b + o
                     wp.atomic_add(gm, slot, n[0], n[1], n[2], w * m)
                     wp.atomic_add(gp, slot, n[0], n[1], n[2], w * (mv + affine * dpos))
@@ -1075,7 +985,132 @@ def _stage_kernels(wp: Any, dim: int, funcs: dict[str, Any], module: str) -> dic
                 gv[i, j, mirror] = vec(vel[0], vel[1], -vel[2])
         gv[i, j, k] = vel
 
-    return {"p2g": _kernel(wp, p2g, dim, module), "grid": _kernel(wp, grid, dim, module)}
+    def g2p(
+        gv,
+        dx,
+        dt,
+        K,
+        G,
+        tb,
+        tp,
+        d,
+        cut,
+        tcut,
+        start,
+        x,
+        v,
+        C,
+        Fe,
+        Qb,
+        J,
+        fzz,
+        sigma,
+        szz,
+        eps_vp,
+        eps_qp,
+        surf,
+        cap,
+        hs,
+        hp,
+        cp,
+        slabs,
+        n,
+        err,
+    ):  # pragma: no cover
+        # particle chunks dealt round-robin to the host threads (start: this thread's
+        # number), so that the costly cap returns under a wheel are shared among them
+        t = wp.tid()
+        p = ((t // _G2P_CHUNK) * slabs + start) * _G2P_CHUNK + t % _G2P_CHUNK
+        if p >= n:
+            return
+        inv = f8(1.0) / dx
+        xs = x[p] * inv
+        b, fx, W = cell(xs)
+        off = False
+        for a in range(dim):
+            off = off or b[a] < 0 or b[a] + 2 >= gv.shape[a]
+        if off:
+            err[0] = 1
+            return
+        vn = vec(f8(0.0))
+        B = mat(f8(0.0))
+        for i in range(3):
+            for j in range(3):
+                for k in range(wp.static(3 ** (dim - 2))):
+                    o = wp.vec3i(i, j, k)
+                    w, dpos = weight(W, fx, o, dx)
+                    nd = b + o
+                    vi = gv[nd[0], nd[1], nd[2]]
+                    vn += w * vi
+                    B += w * wp.outer(vi, dpos)
+        Cn = f8(4.0) * inv * inv * B
+        v[p] = vn
+        C[p] = Cn
+        x[p] = x[p] + dt * vn
+        L = wp.identity(n=wp.static(dim), dtype=f8) + dt * Cn
+        Jt = J[p] * wp.determinant(L)
+        Jn = wp.min(Jt, f8(MAX_VOLUME_RATIO))  # separation: constitutive.limit_volume_ratio
+        J[p] = Jn
+        F = L * Fe[p]
+        # the trial principal log strains e and directions U (columns) of b = F F^T
+        e = wp.vec3d(f8(0.0))
+        U = mat(f8(0.0))
+        if wp.static(dim == 2):
+            # closed form; the out-of-plane log strain ln fe_zz the third principal value
+            b2 = F * wp.transpose(F)
+            half = f8(0.5) * (b2[0, 0] - b2[1, 1])
+            r = wp.sqrt(half * half + b2[0, 1] * b2[0, 1])
+            mid = f8(0.5) * (b2[0, 0] + b2[1, 1])
+            # the first eigenvector (c, s) from a row of b - lambda_2 I or of b - lambda_1 I,
+            # whichever has no cancellation (no atan2, cos, sin); (1, 0) where b is isotropic
+            c = f8(1.0)
+            s = f8(0.0)
+            if r > f8(0.0):
+                if half >= f8(0.0):
+                    c = half + r
+                    s = b2[0, 1]
+                else:
+                    c = b2[0, 1]
+                    s = r - half
+                inv_u = f8(1.0) / wp.sqrt(c * c + s * s)
+                c = c * inv_u
+                s = s * inv_u
+            e = wp.vec3d(f8(0.5) * wp.log(mid + r), f8(0.5) * wp.log(mid - r), wp.log(fzz[p]))
+            U = mat(c, -s, s, c)
+        else:  # Jacobi rotations, warm-started from the last step's directions
+            lam, U = sym_eig(F * wp.transpose(F), Qb[p])
+            Qb[p] = U
+            for a in range(3):
+                e[a] = f8(0.5) * wp.log(lam[a])
+        # either soil model's return, in Cauchy stress (moduli K / J and G / J)
+        nn, sp, evp, dq, code = principal_return(
+            e, eps_vp[p], K, G, Jn, Jt, tb, tp, d, cut, tcut, cap, hs, hp, cp
+        )
+        eps_vp[p] = evp
+        eps_qp[p] = eps_qp[p] + dq
+        plastic = code != int(ELASTIC)
+        surf[p] = code
+        if wp.static(dim == 2):
+            szz[p] = sp[2]
+            if plastic:
+                fzz[p] = wp.exp(nn[2])
+        # F_e = U diag(exp(eps_new - eps)) U^T F_e*, sigma = U diag(sigma_i) U^T
+        Ut = wp.transpose(U)
+        P = wp.outer(Ut[0], Ut[0])
+        S = wp.exp(nn[0] - e[0]) * P
+        T = sp[0] * P
+        for a in range(1, dim):
+            P = wp.outer(Ut[a], Ut[a])
+            S = S + wp.exp(nn[a] - e[a]) * P
+            T = T + sp[a] * P
+        if plastic:
+            Fe[p] = S * F
+        else:  # an elastic step keeps the trial state: F_e = F_e* (2D: fe_zz unchanged)
+            Fe[p] = F
+        sigma[p] = T
+
+    out = {"p2g": p2g, "grid": grid, "g2p": g2p}
+    return {k: _kernel(wp, f, dim, module) for k, f in out.items()}
 
 
 def _cap_constants(m: DruckerPrager | DruckerPragerCap) -> tuple[int, Array, Array, Array]:
@@ -1204,15 +1239,20 @@ class _HostStepper(ParticleSums):
                 wall |= nodes[:, a] <= self.lo + tol
         return np.flatnonzero(wall)
 
-    def _record(self, ref: Any, g2p_state: list[str], sym: int = 0, pad: int = 0) -> None:
+    def _record(self, ref: Any, sym: int = 0, pad: int = 0) -> None:
         """Record each slab's P2G, grid and G2P launches and start the host threads.
 
-        ``ref``: the reference solver (model, gravity, walls); ``g2p_state``: the particle
-        arrays the G2P kernel takes after its model constants; ``sym``, ``pad``: 3D's
-        symmetry plane (on or off) and its ghost layers.
+        ``ref``: the reference solver (model, gravity, walls); ``sym``, ``pad``: 3D's
+        symmetry plane (on or off) and its ghost layers. The particle arrays one dimension's
+        G2P does not use (2D: ``Qb``; 3D: ``fzz``, ``szz``) go in empty.
         """
         wp, dev, T, s, g, m = self._wp, self.device, self.threads, self._s, self._kg, ref.model
         shape = g["gv"].shape
+        names = ("x", "v", "C", "Fe", "Qb", "J", "fzz", "sigma", "szz", "eps_vp", "eps_qp")
+        empty = {
+            n: wp.zeros(0, dtype=s["Fe" if n == "Qb" else "J"].dtype, device=dev) for n in names
+        }
+        g2p_state = [s.get(n, empty[n]) for n in names]
         if isinstance(m, DruckerPrager):
             tb = float(np.tan(np.radians(m.friction_angle)))
             tp = float(np.tan(np.radians(m.dilation_angle)))
@@ -1235,7 +1275,7 @@ class _HostStepper(ParticleSums):
             g_in = [g["gm"], g["gp"], T, r0, self.dx, self.dt, float(ref.gravity), self._par]
             g_in += [int(ref.walls == "sticky"), sym, pad, self.lo, *(*self.hi, 0.0)[:3]]
             g_in += [g[n] for n in ("gv", "gimp", "gmass", "gfn", "gft", "gkind")]
-            q_in = [self._gv, self.dx, self.dt, *model, k, *(s[n] for n in g2p_state)]
+            q_in = [g["gv"], self.dx, self.dt, *model, k, *g2p_state]
             q_in += [self._surf, flag, self._cap["hs"], self._cap["hp"], self._cap["cp"], T]
             q_in += [self.n_particles, self._err]
             n_g2p = len(range(k, -(-self.n_particles // _G2P_CHUNK), T)) * _G2P_CHUNK
@@ -1391,8 +1431,7 @@ class WarpMPM(_HostStepper):
         ii, jj = np.divmod(np.arange(self.nx * self.ny), self.ny)
         self._nodes = np.stack([ii * self.dx, jj * self.dx], axis=1)
         self._wall_nodes = self._wall_nodes_of(self._nodes, low=2)
-        state = ["x", "v", "C", "Fe", "J", "fzz", "sigma", "szz", "eps_vp", "eps_qp"]
-        self._record(ref, state)
+        self._record(ref)
         # On the CPU a Warp array's .numpy() is a view of its memory: keep the views the host
         # reads and writes every step (the per-step .numpy() and .assign() calls cost about
         # 5 % of a 2D step at dx 10 mm); on CUDA they are copies and are made each step.

@@ -10,12 +10,14 @@ kernel, the wheel's own update in Python).
 What the two solvers share is written once in :mod:`terramech.continuum.fast`: the host side
 (``_HostStepper``: checks, device arrays, the slabs' recorded launches, host threads, state
 copies), the kernels' argument types (``_kernel``), the B-spline weights, the rim's friction
-law and the whole return on the principal strains (``principal_return``, with the soil
-models' ``pq_return`` and ``cap_return``). Particular to 3D:
+law, the whole return on the principal strains (``principal_return``, with the soil models'
+``pq_return`` and ``cap_return``) and the three step kernels themselves
+(``fast._stage_kernels``: one source, the dimension a compile-time constant, the parts below
+behind ``wp.static`` tests, compiled into this module). Particular to 3D:
 
 1. **P2G** (kernel ``p2g``): the 27 nodes around a particle, as in 2D (slabs into private grids
    on the CPU, one atomic launch on CUDA).
-2. **Grid** (kernel ``grid``): the 2D kernel's update plus the **fold** about the symmetry
+2. **Grid** (kernel ``grid``): the 2D update plus the **fold** about the symmetry
    plane (a node ``k`` dx above the plane adds the mass and the reflected momentum of its
    mirror ghost ``k`` dx below, a node on the plane doubles its own; the ghost's thread does
    nothing), the wheel's side face (rim or face by the nearer surface, as
@@ -26,8 +28,9 @@ models' ``pq_return`` and ``cap_return``). Particular to 3D:
    contact sums, its angle-binned rim forces and the wall force up on the device (atomic
    adds into small arrays), and only those come back.
 3. **G2P** (kernel ``g2p``): the principal stretches and directions of ``b = F_e* F_e*^T`` by
-   cyclic **Jacobi rotations** (float64 Givens rotations until the off-diagonal part is below
-   1e-36 of the diagonal, at most 10 sweeps; the reference's LAPACK ``eigh`` to round-off),
+   cyclic **Jacobi rotations** (``sym_eig``, here: float64 Givens rotations until the
+   off-diagonal part is below 1e-36 of the diagonal, at most 10 sweeps; the reference's
+   LAPACK ``eigh`` to round-off),
    **warm-started** from the particle's directions of the step before (``Q_b``): ``b``
    changes by ``dt C`` a step, so two sweeps finish instead of three or four; a rotation
    whose angle is below 1e-3 takes ``tan`` and ``cos`` from their series (to 1e-17), one
@@ -55,16 +58,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from terramech.continuum import fast
-from terramech.continuum.constitutive import (
-    ELASTIC,
-    MAX_VOLUME_RATIO,
-)
-from terramech.continuum.fast import (
-    _G2P_CHUNK,
-    _HostStepper,
-    _kernel,
-    warp_available,
-)
+from terramech.continuum.fast import _HostStepper, _kernel, warp_available
 from terramech.continuum.mpm3d import ReferenceMPM3D
 from terramech.errors import ParameterError
 
@@ -75,15 +69,14 @@ Array = NDArray[np.float64]
 
 @cache
 def _kernels() -> tuple[Any, dict[str, Any]]:
-    """Import Warp and build the three 3D kernels (once per process)."""
+    """Import Warp and build the three 3D kernels (once per process): the step's kernels of
+    :func:`terramech.continuum.fast._stage_kernels` (with this module's eigensolver, compiled
+    into this Warp module) and the device reductions."""
     wp = importlib.import_module("warp")
     wp.init()
     wp.set_module_options({"enable_backward": False}, module=__name__)
     f8, vec3, mat3 = wp.float64, wp.vec3d, wp.mat33d
-    # the 2D kernels' cap return (a wp.func of terramech.continuum.fast; Warp compiles it into
-    # this module's G2P kernel): one cap return for the 2D and the 3D solver
-    shared = fast._kernels()[1]
-    principal_return, bspline = shared["principal_return"], shared["bspline"]
+    shared = fast._kernels()[1]  # the wp.funcs the 2D kernels call, the returns among them
 
     def rotation(app, aqq, apq):  # pragma: no cover - runs inside Warp
         """Jacobi rotation (c, s, t) that zeroes a_pq (Numerical Recipes' convention).
@@ -182,117 +175,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     sym_eig.__annotations__ = {"b": mat3, "Q0": mat3}
     sym_eig = wp.func(sym_eig)
 
-    def off_grid(bx, by, bz, nx, ny, nz):  # pragma: no cover - runs inside Warp
-        """Whether the 27-node stencil from base node (bx, by, bz) leaves the grid."""
-        return bx < 0 or by < 0 or bz < 0 or bx + 2 >= nx or by + 2 >= ny or bz + 2 >= nz
-
-    off_grid.__annotations__ = {
-        "bx": int, "by": int, "bz": int, "nx": int, "ny": int, "nz": int,
-    }  # fmt: skip
-    off_grid = wp.func(off_grid)
-
-    def g2p(
-        gv,
-        dx,
-        dt,
-        K,
-        G,
-        tb,
-        tp,
-        d,
-        cut,
-        tcut,
-        start,
-        x,
-        v,
-        C,
-        Fe,
-        Qb,
-        J,
-        sigma,
-        eps_vp,
-        eps_qp,
-        surf,
-        cap,
-        hs,
-        hp,
-        cp,
-        slabs,
-        n,
-        err,
-    ):  # pragma: no cover
-        # particle chunks dealt round-robin to the host threads (start: this thread's
-        # number), so that the costly cap returns under a wheel are shared among them
-        t = wp.tid()
-        p = ((t // _G2P_CHUNK) * slabs + start) * _G2P_CHUNK + t % _G2P_CHUNK
-        if p >= n:
-            return
-        inv = f8(1.0) / dx
-        xs = x[p] * inv
-        bx = int(wp.floor(xs[0] - f8(0.5)))
-        by = int(wp.floor(xs[1] - f8(0.5)))
-        bz = int(wp.floor(xs[2] - f8(0.5)))
-        if off_grid(bx, by, bz, gv.shape[0], gv.shape[1], gv.shape[2]):
-            err[0] = 1
-            return
-        fx = xs - vec3(f8(bx), f8(by), f8(bz))
-        wx = bspline(fx[0])
-        wy = bspline(fx[1])
-        wz = bspline(fx[2])
-        vn = vec3(f8(0.0), f8(0.0), f8(0.0))
-        B = mat3(f8(0.0))
-        offs = vec3(f8(0.0), f8(1.0), f8(2.0))
-        for i in range(3):
-            for j in range(3):
-                for k in range(3):
-                    w = wx[i] * wy[j] * wz[k]
-                    dpos = (vec3(offs[i], offs[j], offs[k]) - fx) * dx
-                    vi = gv[bx + i, by + j, bz + k]
-                    vn += w * vi
-                    B += w * wp.outer(vi, dpos)
-        Cn = f8(4.0) * inv * inv * B
-        v[p] = vn
-        C[p] = Cn
-        x[p] = x[p] + dt * vn
-        L = wp.identity(n=3, dtype=f8) + dt * Cn
-        Jt = J[p] * wp.determinant(L)
-        Jn = wp.min(Jt, f8(MAX_VOLUME_RATIO))  # separation: constitutive.limit_volume_ratio
-        J[p] = Jn
-        F = L * Fe[p]
-        lam, Q = sym_eig(F * wp.transpose(F), Qb[p])
-        Qb[p] = Q
-        e1 = f8(0.5) * wp.log(lam[0])
-        e2 = f8(0.5) * wp.log(lam[1])
-        e3 = f8(0.5) * wp.log(lam[2])
-        # either soil model's return, in Cauchy stress (moduli K / J and G / J): the 2D
-        # kernel's own
-        nn, sp, evp, dq, code = principal_return(
-            vec3(e1, e2, e3), eps_vp[p], K, G, Jn, Jt, tb, tp, d, cut, tcut, cap, hs, hp, cp
-        )
-        eps_vp[p] = evp
-        eps_qp[p] = eps_qp[p] + dq
-        plastic = code != int(ELASTIC)
-        surf[p] = code
-        n1 = nn[0]
-        n2 = nn[1]
-        n3 = nn[2]
-        s1 = sp[0]
-        s2 = sp[1]
-        s3 = sp[2]
-        q1 = vec3(Q[0, 0], Q[1, 0], Q[2, 0])
-        q2 = vec3(Q[0, 1], Q[1, 1], Q[2, 1])
-        q3 = vec3(Q[0, 2], Q[1, 2], Q[2, 2])
-        P1 = wp.outer(q1, q1)
-        P2 = wp.outer(q2, q2)
-        P3 = wp.outer(q3, q3)
-        if plastic:
-            Fe[p] = (wp.exp(n1 - e1) * P1 + wp.exp(n2 - e2) * P2 + wp.exp(n3 - e3) * P3) * F
-        else:  # an elastic step keeps the trial state: F_e = F_e*
-            Fe[p] = F
-        sigma[p] = s1 * P1 + s2 * P2 + s3 * P3
-
-    kernels = fast._stage_kernels(wp, 3, shared, __name__)
-    kernels["g2p"] = _kernel(wp, g2p, 3)
+    kernels = fast._stage_kernels(wp, 3, shared | {"sym_eig": sym_eig}, __name__)
 
     def contact_sums(gfn, gft, gkind, dx, cx, cy, pi, scale, nb, sums, bins):  # pragma: no cover
         """The sums of ``RigidWheel.contact_sums`` over the contact nodes (see _SUMS)."""
@@ -463,8 +346,7 @@ class WarpMPM3D(_HostStepper):
         nb = max([int(b._dist_bins) for b in self.bodies], default=1)
         self._bins = wp.zeros(4 * nb, dtype=f8, device=dev)
         self._pre: tuple[Any, ...] | None = None  # the body's state before the last step
-        state = ["x", "v", "C", "Fe", "Qb", "J", "sigma", "eps_vp", "eps_qp"]
-        self._record(ref, state, int(self.symmetry), self.pad)
+        self._record(ref, int(self.symmetry), self.pad)
 
     # ------------------------------------------------------------------ stepping
     def step(self) -> None:

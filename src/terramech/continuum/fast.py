@@ -1134,6 +1134,10 @@ _BODY_API = ("advance", "kernel_parameters")
 _NPAR = 15
 
 
+#: The kernels' particle arrays by name, in order (2D has no ``Qb``, 3D no ``fzz``, ``szz``).
+_STATE = ("x", "v", "C", "Fe", "Qb", "J", "fzz", "sigma", "szz", "eps_vp", "eps_qp", "mass", "vol0")
+
+
 def _default_threads() -> int:
     try:
         return max(1, len(os.sched_getaffinity(0)))
@@ -1206,6 +1210,15 @@ class _HostStepper(ParticleSums):
         """A float64 Warp array of ``a`` on the device."""
         return self._wp.array(np.ascontiguousarray(a, dtype=float), dtype=dtype, device=self.device)
 
+    def _put_state(self, ref: Any, **own: Any) -> None:
+        """The particle arrays on the device, ``_s`` (the names and order of :data:`_STATE`):
+        the reference's and, by kernel name, the dimension's ``own``."""
+        wp, names = self._wp, [n for n in _STATE if n not in ("Qb", "fzz", "szz")]
+        vec, mat = (wp.vec2d, wp.mat22d) if ref.x.shape[1] == 2 else (wp.vec3d, wp.mat33d)
+        types = {"x": vec, "v": vec, "C": mat, "Fe": mat, "Qb": mat, "sigma": mat}
+        src = {n: getattr(ref, n) for n in names} | own
+        self._s = {n: self._put(src[n], types.get(n, wp.float64)) for n in _STATE if n in src}
+
     def _grids(self, shape: tuple[int, ...], vec: Any, npar: int) -> None:
         """The device's grids: private P2G grids (one a slab), node velocity, wall impulse,
         node mass, contact forces and kinds; the parameter, surface-code and error arrays.
@@ -1248,7 +1261,7 @@ class _HostStepper(ParticleSums):
         """
         wp, dev, T, s, g, m = self._wp, self.device, self.threads, self._s, self._kg, ref.model
         shape = g["gv"].shape
-        names = ("x", "v", "C", "Fe", "Qb", "J", "fzz", "sigma", "szz", "eps_vp", "eps_qp")
+        names = _STATE[:-2]  # (the G2P takes no mass and vol0)
         empty = {
             n: wp.zeros(0, dtype=s["Fe" if n == "Qb" else "J"].dtype, device=dev) for n in names
         }
@@ -1411,23 +1424,8 @@ class WarpMPM(_HostStepper):
         ref = reference
         wp = self._begin(ref, threads, device, _kernels)
         self.nx, self.ny = int(ref.nx), int(ref.ny)
-        f8, vec2, mat2 = wp.float64, wp.vec2d, wp.mat22d
-        put = self._put
-        self._s = {
-            "x": put(ref.x, vec2),
-            "v": put(ref.v, vec2),
-            "C": put(ref.C, mat2),
-            "Fe": put(ref.Fe, mat2),
-            "J": put(ref.J, f8),
-            "fzz": put(ref.fe_zz, f8),
-            "sigma": put(ref.sigma, mat2),
-            "szz": put(ref.sigma_zz, f8),
-            "eps_vp": put(ref.eps_vp, f8),
-            "eps_qp": put(ref.eps_qp, f8),
-            "mass": put(ref.mass, f8),
-            "vol0": put(ref.vol0, f8),
-        }
-        self._grids((self.nx, self.ny), vec2, _NPAR)
+        self._put_state(ref, fzz=ref.fe_zz, szz=ref.sigma_zz)
+        self._grids((self.nx, self.ny), wp.vec2d, _NPAR)
         ii, jj = np.divmod(np.arange(self.nx * self.ny), self.ny)
         self._nodes = np.stack([ii * self.dx, jj * self.dx], axis=1)
         self._wall_nodes = self._wall_nodes_of(self._nodes, low=2)

@@ -320,22 +320,9 @@ class WarpMPM3D(_HostStepper):
         self.nodes = np.array(ref.nodes, float)
         self.node_weight = np.array(ref.node_weight, float)
         dev = self.device
-        f8, vec3, mat3 = wp.float64, wp.vec3d, wp.mat33d
-        put = self._put
-        self._s = {
-            "x": put(ref.x, vec3),
-            "v": put(ref.v, vec3),
-            "C": put(ref.C, mat3),
-            "Fe": put(ref.Fe, mat3),
-            # the principal directions of F_e F_e^T, the Jacobi's warm start (see sym_eig)
-            "Qb": put(np.linalg.eigh(ref.Fe @ np.swapaxes(ref.Fe, 1, 2))[1], mat3),
-            "J": put(ref.J, f8),
-            "sigma": put(ref.sigma, mat3),
-            "eps_vp": put(ref.eps_vp, f8),
-            "eps_qp": put(ref.eps_qp, f8),
-            "mass": put(ref.mass, f8),
-            "vol0": put(ref.vol0, f8),
-        }
+        f8, vec3 = wp.float64, wp.vec3d
+        # Qb: the principal directions of F_e F_e^T, the Jacobi's warm start (see sym_eig)
+        self._put_state(ref, Qb=np.linalg.eigh(ref.Fe @ np.swapaxes(ref.Fe, 1, 2))[1])
         shape = (self.nx, self.ny, self.nz)
         self._grids(shape, vec3, 16)
         self._wall_nodes = self._wall_nodes_of(self.nodes, low=2 if self.symmetry else 3)

@@ -117,60 +117,36 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         accumulate on ``Q0``'s columns, so a ``Q0`` near ``b``'s eigenvectors saves sweeps.
         """
         a = wp.transpose(Q0) * b * Q0
-        a00 = a[0, 0]
-        a11 = a[1, 1]
-        a22 = a[2, 2]
-        a01 = f8(0.5) * (a[0, 1] + a[1, 0])
-        a02 = f8(0.5) * (a[0, 2] + a[2, 0])
-        a12 = f8(0.5) * (a[1, 2] + a[2, 1])
+        dg = vec3(a[0, 0], a[1, 1], a[2, 2])  # the diagonal
+        # the off-diagonal a_pq under the third index r: (a_12, a_02, a_01)
+        od = vec3(
+            f8(0.5) * (a[1, 2] + a[2, 1]),
+            f8(0.5) * (a[0, 2] + a[2, 0]),
+            f8(0.5) * (a[0, 1] + a[1, 0]),
+        )
         Q = Q0
         for _sweep in range(10):
-            off = a01 * a01 + a02 * a02 + a12 * a12
-            if off <= f8(1e-36) * (a00 * a00 + a11 * a11 + a22 * a22):
+            off = od[2] * od[2] + od[1] * od[1] + od[0] * od[0]
+            if off <= f8(1e-36) * (dg[0] * dg[0] + dg[1] * dg[1] + dg[2] * dg[2]):
                 break
-            # (p, q) = (0, 1), r = 2
-            r = rotation(a00, a11, a01)
-            c = r[0]
-            s = r[1]
-            a00 = a00 - r[2] * a01
-            a11 = a11 + r[2] * a01
-            a01 = f8(0.0)
-            x = a02
-            a02 = c * x - s * a12
-            a12 = s * x + c * a12
-            for i in range(3):
-                vp = Q[i, 0]
-                Q[i, 0] = c * vp - s * Q[i, 1]
-                Q[i, 1] = s * vp + c * Q[i, 1]
-            # (0, 2), r = 1
-            r = rotation(a00, a22, a02)
-            c = r[0]
-            s = r[1]
-            a00 = a00 - r[2] * a02
-            a22 = a22 + r[2] * a02
-            a02 = f8(0.0)
-            x = a01
-            a01 = c * x - s * a12
-            a12 = s * x + c * a12
-            for i in range(3):
-                vp = Q[i, 0]
-                Q[i, 0] = c * vp - s * Q[i, 2]
-                Q[i, 2] = s * vp + c * Q[i, 2]
-            # (1, 2), r = 0
-            r = rotation(a11, a22, a12)
-            c = r[0]
-            s = r[1]
-            a11 = a11 - r[2] * a12
-            a22 = a22 + r[2] * a12
-            a12 = f8(0.0)
-            x = a01
-            a01 = c * x - s * a02
-            a02 = s * x + c * a02
-            for i in range(3):
-                vp = Q[i, 1]
-                Q[i, 1] = c * vp - s * Q[i, 2]
-                Q[i, 2] = s * vp + c * Q[i, 2]
-        return vec3(a00, a11, a22), Q
+            for pair in range(3):  # (p, q) = (0, 1), (0, 2), (1, 2); r the third index
+                p = pair // 2
+                q = (pair + 3) // 2
+                r = 2 - pair
+                rot = rotation(dg[p], dg[q], od[r])
+                c = rot[0]
+                s = rot[1]
+                dg[p] = dg[p] - rot[2] * od[r]
+                dg[q] = dg[q] + rot[2] * od[r]
+                od[r] = f8(0.0)
+                x = od[q]  # a_pr, and od[p] is a_qr
+                od[q] = c * x - s * od[p]
+                od[p] = s * x + c * od[p]
+                for i in range(3):
+                    vp = Q[i, p]
+                    Q[i, p] = c * vp - s * Q[i, q]
+                    Q[i, q] = s * vp + c * Q[i, q]
+        return dg, Q
 
     sym_eig.__annotations__ = {"b": mat3, "Q0": mat3}
     sym_eig = wp.func(sym_eig)

@@ -46,6 +46,13 @@ The step is :mod:`terramech.continuum.mpm_reference`'s, in float64:
    each particle's update is independent of the thread that makes it, so the split changes
    no result.
 
+The three kernels are written once for this solver and :mod:`terramech.continuum.fast3d`'s
+(``_stage_kernels``): the spatial dimension is a compile-time constant, what only one
+dimension does (3D's symmetry-plane fold, side face and Jacobi eigensolver, 2D's closed form
+and out-of-plane stretch) stands behind ``wp.static`` tests, and the node grids go in as 3D
+arrays (2D: a last axis of 1), so that each dimension's kernel does its own arithmetic in
+the order it did when each was written out (the recorded runs reproduce to the bit).
+
 The cap return is ``constitutive._return_cap`` and ``_newton`` per particle, the same
 arithmetic in the same order: the elastic test against the composite envelope at the old cap
 position ``p_a(eps_v^p)`` (the hardening table interpolated as :func:`numpy.interp` does,
@@ -228,37 +235,38 @@ _ARGS = {
 }
 
 
-def _kernel(wp: Any, func: Any, dim: int) -> Any:
-    """Compile ``func`` as a Warp kernel of dimension ``dim``, each argument typed by its
-    name (:data:`_ARGS`; set here, not in the signature, so that type checkers never see
-    Warp's call-expression annotations)."""
+def _kernel(wp: Any, func: Any, dim: int, module: str | None = None) -> Any:
+    """Compile ``func`` as a Warp kernel of dimension ``dim`` (in the Warp module ``module``,
+    by default ``func``'s), each argument typed by its name (:data:`_ARGS`; set here, not in
+    the signature, so that type checkers never see Warp's call-expression annotations).
+    The node grids are 3D arrays in either dimension (2D: a last axis of 1)."""
     f8, i4 = wp.float64, wp.int32
     vec, mat = (wp.vec2d, wp.mat22d) if dim == 2 else (wp.vec3d, wp.mat33d)
-    grid, slots = (wp.array2d, wp.array3d) if dim == 2 else (wp.array3d, wp.array4d)
+    grid, slots = wp.array3d, wp.array4d
     types = {"f8": f8, "i4": i4, "slots f8": slots(dtype=f8), "slots vec": slots(dtype=vec)}
     types |= {f"{k}[]": wp.array(dtype=t) for k, t in (("vec", vec), ("mat", mat))}
     types |= {f"{k}[]": wp.array(dtype=t) for k, t in (("f8", f8), ("i4", i4))}
     types |= {f"grid {k}": grid(dtype=t) for k, t in (("vec", vec), ("f8", f8), ("i4", i4))}
     of = {name: types[kind] for kind, names in _ARGS.items() for name in names.split()}
     func.__annotations__ = {a: of[a] for a in inspect.signature(func).parameters}
-    return wp.kernel(func)
+    return wp.kernel(func, module=module)
 
 
 @cache
 def _kernels() -> tuple[Any, dict[str, Any]]:
-    """Import Warp and build the three kernels (once per process).
+    """Import Warp and build the three 2D kernels (once per process).
 
-    The returned dict also holds the cap return's ``wp.func`` under ``"cap_return"``
-    (``(p*, q*, eps_v^p, K', G', hs, hp, cp) -> (p, q, surface code)``) and the return of
-    either soil model under ``"pq_return"``, which the 3D G2P kernel of
-    :mod:`terramech.continuum.fast3d` calls too: one return for both.
+    The returned dict also holds the ``wp.func`` s the kernels of both dimensions call
+    (:func:`_stage_kernels`), among them the cap return under ``"cap_return"`` (``(p*, q*,
+    eps_v^p, K', G', hs, hp, cp) -> (p, q, surface code)``) and the return of either soil
+    model under ``"pq_return"``: one return for both.
     """
     wp = importlib.import_module("warp")
     wp.init()
     # forward only: nothing differentiates through the solver, and the cap return's Newton
     # loops would otherwise get adjoints too
     wp.set_module_options({"enable_backward": False}, module=__name__)
-    f8, vec2, mat2 = wp.float64, wp.vec2d, wp.mat22d
+    f8 = wp.float64
     arr_f = wp.array(dtype=f8)
 
     def bspline(xs):  # pragma: no cover - runs inside Warp
@@ -769,103 +777,213 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     rim_friction.__annotations__ = {"par": arr_f, "rx": f8, "ry": f8}
     rim_friction = wp.func(rim_friction)
 
+    # wp.funcs, not kernels (fast3d's kernels call them)
+    kernels = {"cap_return": cap_return, "pq_return": pq_return, "bspline": bspline}
+    kernels |= {"principal_return": principal_return, "rim_friction": rim_friction}
+    kernels |= _stage_kernels(wp, 2, kernels, __name__)
+    return wp, kernels
+
+
+def _stage_kernels(wp: Any, dim: int, funcs: dict[str, Any], module: str) -> dict[str, Any]:
+    """The step's kernels for the spatial dimension ``dim`` (2 or 3), compiled into the Warp
+    module ``module``: one source for both dimensions, ``dim`` a compile-time constant
+    (``wp.static``), so that each dimension's kernel does the arithmetic of its own in the
+    same order as if it were written out for it. ``funcs``: the ``wp.func`` s they call."""
+    f8 = wp.float64
+    vec, mat = (wp.vec2d, wp.mat22d) if dim == 2 else (wp.vec3d, wp.mat33d)
+    wmat = wp.types.matrix(shape=(dim, 3), dtype=f8)
+    bspline, rim_friction = funcs["bspline"], funcs["rim_friction"]
+    principal_return = funcs["principal_return"]
+    sym_eig: Any = funcs.get("sym_eig")  # 3D's eigensolver (fast3d), called behind wp.static
+
+    def cell(xs):  # pragma: no cover - runs inside Warp
+        """The base node of the 3^d-node stencil around ``xs`` [dx] (3D indices, 2D: k 0),
+        the position from it [dx] and the B-spline weights (row a: along axis a)."""
+        b = wp.vec3i(0)
+        fx = vec(xs)
+        W = wmat()
+        for a in range(dim):
+            b[a] = int(wp.floor(xs[a] - f8(0.5)))
+            fx[a] = xs[a] - f8(b[a])
+            W[a] = bspline(fx[a])
+        return b, fx, W
+
+    def weight(W, fx, o, dx):  # pragma: no cover - runs inside Warp
+        """The weight of the stencil's node ``o`` and its offset from the particle [m]."""
+        w = W[0, o[0]] * W[1, o[1]]
+        if wp.static(dim == 3):
+            w = w * W[2, o[2]]
+        dpos = vec(f8(0.0))
+        for a in range(dim):
+            dpos[a] = (f8(o[a]) - fx[a]) * dx
+        return w, dpos
+
+    cell.__annotations__ = {"xs": vec}
+    cell = wp.func(cell)
+    weight.__annotations__ = {"W": wmat, "fx": vec, "o": wp.vec3i, "dx": f8}
+    weight = wp.func(weight)
+
     def p2g(x, v, C, sigma, J, mass, vol0, dx, dt, start, slot, gm, gp, err):  # pragma: no cover
         p = wp.tid() + start
         inv = f8(1.0) / dx
         xs = x[p] * inv
-        bx = int(wp.floor(xs[0] - f8(0.5)))
-        by = int(wp.floor(xs[1] - f8(0.5)))
-        if bx < 0 or by < 0 or bx + 2 >= gm.shape[1] or by + 2 >= gm.shape[2]:
-            err[0] = 1  # off the grid (or not finite): WarpMPM.step raises
+        b, fx, W = cell(xs)
+        off = False
+        for a in range(dim):
+            off = off or b[a] < 0 or b[a] + 2 >= gm.shape[a + 1]
+        if off:
+            err[0] = 1  # off the grid (or not finite): the solver's step raises
             return
-        fx = xs - vec2(f8(bx), f8(by))
-        wx = bspline(fx[0])
-        wy = bspline(fx[1])
         m = mass[p]
         affine = (-dt * f8(4.0) * inv * inv * vol0[p] * J[p]) * sigma[p] + m * C[p]
         mv = m * v[p]
-        offs = wp.vec3d(f8(0.0), f8(1.0), f8(2.0))  # (f8(i) would retype the loop variable)
         for i in range(3):
             for j in range(3):
-                w = wx[i] * wy[j]
-                dpos = (vec2(offs[i], offs[j]) - fx) * dx
-                wp.atomic_add(gm, slot, bx + i, by + j, w * m)
-                wp.atomic_add(gp, slot, bx + i, by + j, w * (mv + affine * dpos))
+                for k in range(wp.static(3 ** (dim - 2))):
+                    o = wp.vec3i(i, j, k)
+                    w, dpos = weight(W, fx, o, dx)
+                    n = b + o
+                    wp.atomic_add(gm, slot, n[0], n[1], n[2], w * m)
+                    wp.atomic_add(gp, slot, n[0], n[1], n[2], w * (mv + affine * dpos))
 
     def grid(
-        gm, gp, slots, row0, dx, dt, gravity, par, sticky, lo, hix, hiy, gv, gimp, gmass, gfn, gft
+        gm,
+        gp,
+        slots,
+        row0,
+        dx,
+        dt,
+        gravity,
+        par,
+        sticky,
+        sym,
+        pad,
+        lo,
+        hix,
+        hiy,
+        hiz,
+        gv,
+        gimp,
+        gmass,
+        gfn,
+        gft,
+        gkind,
     ):  # pragma: no cover
-        a, j = wp.tid()
-        i = a + row0
+        r, j, k = wp.tid()
+        i = r + row0
+        if sym != 0 and k < pad:
+            return  # a ghost: folded into, and written by, its mirror node's thread
         m = f8(0.0)
-        mom = vec2(f8(0.0), f8(0.0))
+        mom = vec(f8(0.0))
         for s in range(slots):
-            m += gm[s, i, j]
-            mom += gp[s, i, j]
-            gm[s, i, j] = f8(0.0)
-            gp[s, i, j] = vec2(f8(0.0), f8(0.0))
-        vx = f8(0.0)
-        vy = f8(0.0)
+            m += gm[s, i, j, k]
+            mom += gp[s, i, j, k]
+            gm[s, i, j, k] = f8(0.0)
+            gp[s, i, j, k] = vec(f8(0.0))
+        wgt = f8(1.0)
+        mirror = wp.int32(-1)
+        # 3D: the fold about the symmetry plane (a node k dx above it adds its mirror ghost);
+        # a wp.static test on its own (in an 'and' the 2D kernel would compile the body)
+        if wp.static(dim == 3):  # noqa: SIM102
+            if sym != 0:
+                if k == pad:
+                    m = f8(2.0) * m
+                    mom = vec(f8(2.0) * mom[0], f8(2.0) * mom[1], f8(0.0))
+                    wgt = f8(0.5)
+                elif k <= 2 * pad:
+                    mirror = 2 * pad - k
+                    mg = f8(0.0)
+                    mo = vec(f8(0.0))
+                    for s in range(slots):
+                        mg += gm[s, i, j, mirror]
+                        mo += gp[s, i, j, mirror]
+                        gm[s, i, j, mirror] = f8(0.0)
+                        gp[s, i, j, mirror] = vec(f8(0.0))
+                    m = m + mg
+                    mom = mom + vec(mo[0], mo[1], -mo[2])
+        vel = vec(f8(0.0))
         if m > f8(0.0):
-            vx = mom[0] / m
-            vy = mom[1] / m - dt * gravity
-        vx = vx * par[0]  # the damping factor exp(-damping dt), or 1
-        vy = vy * par[0]
-        xi = f8(i) * dx
-        yj = f8(j) * dx
+            vel = mom / m
+            vel[1] = vel[1] - dt * gravity
+        vel = vel * par[0]  # the damping factor exp(-damping dt), or 1
+        pos = wp.vec3d(f8(i) * dx, f8(j) * dx, f8(k) * dx)
         # rigid wheel (par: 1, active, cx, cy, vy, V, Omega, R, mu, law, entry angle,
-        # travelled angle, K_j, A, B; RigidWheel.kernel_parameters): grid-node contact with
-        # Coulomb or regularised friction (terramech.continuum.contact)
-        fn = vec2(f8(0.0), f8(0.0))
-        ft = vec2(f8(0.0), f8(0.0))
+        # travelled angle, K_j, A, B; RigidWheel.kernel_parameters; 3D: 15, the face's z):
+        # grid-node contact with Coulomb or regularised friction (terramech.continuum.contact)
+        fn = vec(f8(0.0))
+        ft = vec(f8(0.0))
+        kind = wp.int32(0)
         if par[1] != f8(0.0) and m > f8(0.0):
-            rx = xi - par[2]
-            ry = yj - par[3]
+            rx = pos[0] - par[2]
+            ry = pos[1] - par[3]
             dist = wp.sqrt(rx * rx + ry * ry)
-            if dist < par[7] and dist > f8(0.0):
-                n = vec2(rx / dist, ry / dist)
-                vw = vec2(par[5] + par[6] * ry, par[4] - par[6] * rx)
-                vr = vec2(vx, vy) - vw
+            drim = par[7] - dist
+            inside = drim > f8(0.0)
+            face = False  # 3D: the side face, by the nearer surface
+            if wp.static(dim == 3):
+                dface = par[15] - pos[2]
+                inside = inside and dface > f8(-0.5) * dx
+                face = dface < drim
+            if inside and (face or dist > f8(0.0)):
+                n = vec(f8(0.0))
+                n[0] = rx / dist
+                n[1] = ry / dist
+                if wp.static(dim == 3):  # noqa: SIM102
+                    if face:
+                        n = vec(f8(0.0), f8(0.0), f8(1.0))
+                vw = vec(f8(0.0))
+                vw[0] = par[5] + par[6] * ry
+                vw[1] = par[4] - par[6] * rx
+                vr = vel - vw
                 vn = wp.dot(vr, n)
                 if vn < f8(0.0):
                     vt = vr - vn * n
-                    vtn = wp.sqrt(vt[0] * vt[0] + vt[1] * vt[1])
+                    vtn = f8(0.0)
+                    if wp.static(dim == 3):
+                        vtn = wp.sqrt(wp.dot(vt, vt))
+                    else:
+                        vtn = wp.sqrt(vt[0] * vt[0] + vt[1] * vt[1])
                     keep = f8(0.0)
                     if vtn > f8(0.0):
                         mu = par[8]
-                        if par[9] != f8(0.0):  # the regularised law
+                        if par[9] != f8(0.0) and not face:  # the rim's regularised law
                             mu = rim_friction(par, rx, ry)
                         keep = wp.max(f8(0.0), f8(1.0) - mu * -vn / vtn)
                     vt_new = vt * keep
-                    vx = vw[0] + vt_new[0]
-                    vy = vw[1] + vt_new[1]
-                    fn = (m * vn / dt) * n
-                    ft = -(m / dt) * (vt_new - vt)
-        gfn[i, j] = fn
-        gft[i, j] = ft
-        bx = vx
-        by = vy
+                    vel = vw + vt_new
+                    mw = m * wgt
+                    fn = (mw * vn / dt) * n
+                    ft = -(mw / dt) * (vt_new - vt)
+                    kind = 1
+                    if face:
+                        kind = 2
+        gfn[i, j, k] = fn
+        gft[i, j, k] = ft
+        gkind[i, j, k] = kind
+        # the walls (slip: the component into a wall zeroed; sticky: every component on one)
+        before = vel
         eps = f8(1e-9) * dx
-        left = xi <= lo + eps
-        right = xi >= hix - eps
-        floor = yj <= lo + eps
-        top = yj >= hiy - eps
-        if sticky != 0:
-            if left or right or floor or top:
-                vx = f8(0.0)
-                vy = f8(0.0)
-        else:
-            if left and vx < f8(0.0):
-                vx = f8(0.0)
-            if right and vx > f8(0.0):
-                vx = f8(0.0)
-            if floor and vy < f8(0.0):
-                vy = f8(0.0)
-            if top and vy > f8(0.0):
-                vy = f8(0.0)
-        gv[i, j] = vec2(vx, vy)
-        gimp[i, j] = m * vec2(vx - bx, vy - by)
-        gmass[i, j] = m
+        hi = wp.vec3d(hix, hiy, hiz)
+        wall = False
+        for a in range(dim):
+            low = pos[a] <= lo + eps and (a < 2 or sym == 0)  # (no wall on the plane)
+            high = pos[a] >= hi[a] - eps
+            wall = wall or low or high
+            if sticky == 0:
+                if low and vel[a] < f8(0.0):
+                    vel[a] = f8(0.0)
+                if high and vel[a] > f8(0.0):
+                    vel[a] = f8(0.0)
+        if sticky != 0 and wall:
+            vel = vec(f8(0.0))
+        gimp[i, j, k] = (m * wgt) * (vel - before)
+        gmass[i, j, k] = m * wgt
+        if wp.static(dim == 3):
+            if sym != 0 and k == pad:
+                vel[2] = f8(0.0)  # the plane: normal velocity zero
+            if mirror >= 0:
+                gv[i, j, mirror] = vec(vel[0], vel[1], -vel[2])
+        gv[i, j, k] = vel
 
     def g2p(
         gv,
@@ -883,6 +1001,7 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         v,
         C,
         Fe,
+        Qb,
         J,
         fzz,
         sigma,
@@ -900,94 +1019,98 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
     ):  # pragma: no cover
         # particle chunks dealt round-robin to the host threads (start: this thread's
         # number), so that the costly cap returns under a wheel are shared among them
-        i = wp.tid()
-        p = ((i // _G2P_CHUNK) * slabs + start) * _G2P_CHUNK + i % _G2P_CHUNK
+        t = wp.tid()
+        p = ((t // _G2P_CHUNK) * slabs + start) * _G2P_CHUNK + t % _G2P_CHUNK
         if p >= n:
             return
         inv = f8(1.0) / dx
         xs = x[p] * inv
-        bx = int(wp.floor(xs[0] - f8(0.5)))
-        by = int(wp.floor(xs[1] - f8(0.5)))
-        if bx < 0 or by < 0 or bx + 2 >= gv.shape[0] or by + 2 >= gv.shape[1]:
+        b, fx, W = cell(xs)
+        off = False
+        for a in range(dim):
+            off = off or b[a] < 0 or b[a] + 2 >= gv.shape[a]
+        if off:
             err[0] = 1
             return
-        fx = xs - vec2(f8(bx), f8(by))
-        wx = bspline(fx[0])
-        wy = bspline(fx[1])
-        vn = vec2(f8(0.0), f8(0.0))
-        B = mat2(f8(0.0), f8(0.0), f8(0.0), f8(0.0))
-        offs = wp.vec3d(f8(0.0), f8(1.0), f8(2.0))
+        vn = vec(f8(0.0))
+        B = mat(f8(0.0))
         for i in range(3):
             for j in range(3):
-                w = wx[i] * wy[j]
-                dpos = (vec2(offs[i], offs[j]) - fx) * dx
-                vi = gv[bx + i, by + j]
-                vn += w * vi
-                B += w * wp.outer(vi, dpos)
+                for k in range(wp.static(3 ** (dim - 2))):
+                    o = wp.vec3i(i, j, k)
+                    w, dpos = weight(W, fx, o, dx)
+                    nd = b + o
+                    vi = gv[nd[0], nd[1], nd[2]]
+                    vn += w * vi
+                    B += w * wp.outer(vi, dpos)
         Cn = f8(4.0) * inv * inv * B
         v[p] = vn
         C[p] = Cn
         x[p] = x[p] + dt * vn
-        L = wp.identity(n=2, dtype=f8) + dt * Cn
+        L = wp.identity(n=wp.static(dim), dtype=f8) + dt * Cn
         Jt = J[p] * wp.determinant(L)
         Jn = wp.min(Jt, f8(MAX_VOLUME_RATIO))  # separation: constitutive.limit_volume_ratio
         J[p] = Jn
         F = L * Fe[p]
-        # principal stretches and directions of b = F F^T (closed form)
-        b = F * wp.transpose(F)
-        half = f8(0.5) * (b[0, 0] - b[1, 1])
-        r = wp.sqrt(half * half + b[0, 1] * b[0, 1])
-        mid = f8(0.5) * (b[0, 0] + b[1, 1])
-        # the first eigenvector (c, s) from a row of b - lambda_2 I or of b - lambda_1 I,
-        # whichever has no cancellation (no atan2, cos, sin); (1, 0) where b is isotropic
-        c = f8(1.0)
-        s = f8(0.0)
-        if r > f8(0.0):
-            if half >= f8(0.0):
-                c = half + r
-                s = b[0, 1]
-            else:
-                c = b[0, 1]
-                s = r - half
-            inv_u = f8(1.0) / wp.sqrt(c * c + s * s)
-            c = c * inv_u
-            s = s * inv_u
-        e1 = f8(0.5) * wp.log(mid + r)
-        e2 = f8(0.5) * wp.log(mid - r)
-        e3 = wp.log(fzz[p])
+        # the trial principal log strains e and directions U (columns) of b = F F^T
+        e = wp.vec3d(f8(0.0))
+        U = mat(f8(0.0))
+        if wp.static(dim == 2):
+            # closed form; the out-of-plane log strain ln fe_zz the third principal value
+            b2 = F * wp.transpose(F)
+            half = f8(0.5) * (b2[0, 0] - b2[1, 1])
+            r = wp.sqrt(half * half + b2[0, 1] * b2[0, 1])
+            mid = f8(0.5) * (b2[0, 0] + b2[1, 1])
+            # the first eigenvector (c, s) from a row of b - lambda_2 I or of b - lambda_1 I,
+            # whichever has no cancellation (no atan2, cos, sin); (1, 0) where b is isotropic
+            c = f8(1.0)
+            s = f8(0.0)
+            if r > f8(0.0):
+                if half >= f8(0.0):
+                    c = half + r
+                    s = b2[0, 1]
+                else:
+                    c = b2[0, 1]
+                    s = r - half
+                inv_u = f8(1.0) / wp.sqrt(c * c + s * s)
+                c = c * inv_u
+                s = s * inv_u
+            e = wp.vec3d(f8(0.5) * wp.log(mid + r), f8(0.5) * wp.log(mid - r), wp.log(fzz[p]))
+            U = mat(c, -s, s, c)
+        else:  # Jacobi rotations, warm-started from the last step's directions
+            lam, U = sym_eig(F * wp.transpose(F), Qb[p])
+            Qb[p] = U
+            for a in range(3):
+                e[a] = f8(0.5) * wp.log(lam[a])
         # either soil model's return, in Cauchy stress (moduli K / J and G / J)
         nn, sp, evp, dq, code = principal_return(
-            vec3(e1, e2, e3), eps_vp[p], K, G, Jn, Jt, tb, tp, d, cut, tcut, cap, hs, hp, cp
+            e, eps_vp[p], K, G, Jn, Jt, tb, tp, d, cut, tcut, cap, hs, hp, cp
         )
         eps_vp[p] = evp
         eps_qp[p] = eps_qp[p] + dq
         plastic = code != int(ELASTIC)
         surf[p] = code
-        n1 = nn[0]
-        n2 = nn[1]
-        n3 = nn[2]
-        s1 = sp[0]
-        s2 = sp[1]
-        s3 = sp[2]
-        szz[p] = s3
-        u1 = vec2(c, s)
-        u2 = vec2(-s, c)
-        P1 = wp.outer(u1, u1)
-        P2 = wp.outer(u2, u2)
+        if wp.static(dim == 2):
+            szz[p] = sp[2]
+            if plastic:
+                fzz[p] = wp.exp(nn[2])
+        # F_e = U diag(exp(eps_new - eps)) U^T F_e*, sigma = U diag(sigma_i) U^T
+        Ut = wp.transpose(U)
+        P = wp.outer(Ut[0], Ut[0])
+        S = wp.exp(nn[0] - e[0]) * P
+        T = sp[0] * P
+        for a in range(1, dim):
+            P = wp.outer(Ut[a], Ut[a])
+            S = S + wp.exp(nn[a] - e[a]) * P
+            T = T + sp[a] * P
         if plastic:
-            fzz[p] = wp.exp(n3)
-            Fe[p] = (wp.exp(n1 - e1) * P1 + wp.exp(n2 - e2) * P2) * F
-        else:  # an elastic step keeps the trial state: F_e = F_e*, fe_zz unchanged
+            Fe[p] = S * F
+        else:  # an elastic step keeps the trial state: F_e = F_e* (2D: fe_zz unchanged)
             Fe[p] = F
-        sigma[p] = s1 * P1 + s2 * P2
+        sigma[p] = T
 
-    kernels = {"p2g": _kernel(wp, p2g, 2), "grid": _kernel(wp, grid, 2), "g2p": _kernel(wp, g2p, 2)}
-    kernels["cap_return"] = cap_return  # wp.funcs, not kernels (fast3d's G2P calls them)
-    kernels["pq_return"] = pq_return
-    kernels["principal_return"] = principal_return
-    kernels["bspline"] = bspline
-    kernels["rim_friction"] = rim_friction
-    return wp, kernels
+    out = {"p2g": p2g, "grid": grid, "g2p": g2p}
+    return {k: _kernel(wp, f, dim, module) for k, f in out.items()}
 
 
 def _cap_constants(m: DruckerPrager | DruckerPragerCap) -> tuple[int, Array, Array, Array]:
@@ -1009,6 +1132,10 @@ _BODY_API = ("advance", "kernel_parameters")
 #: Length of the grid kernel's parameter array: the damping factor, then the wheel's entries
 #: (:meth:`RigidWheel.kernel_parameters <terramech.continuum.wheel.RigidWheel.kernel_parameters>`).
 _NPAR = 15
+
+
+#: The kernels' particle arrays by name, in order (2D has no ``Qb``, 3D no ``fzz``, ``szz``).
+_STATE = ("x", "v", "C", "Fe", "Qb", "J", "fzz", "sigma", "szz", "eps_vp", "eps_qp", "mass", "vol0")
 
 
 def _default_threads() -> int:
@@ -1083,9 +1210,19 @@ class _HostStepper(ParticleSums):
         """A float64 Warp array of ``a`` on the device."""
         return self._wp.array(np.ascontiguousarray(a, dtype=float), dtype=dtype, device=self.device)
 
+    def _put_state(self, ref: Any, **own: Any) -> None:
+        """The particle arrays on the device, ``_s`` (the names and order of :data:`_STATE`):
+        the reference's and, by kernel name, the dimension's ``own``."""
+        wp, names = self._wp, [n for n in _STATE if n not in ("Qb", "fzz", "szz")]
+        vec, mat = (wp.vec2d, wp.mat22d) if ref.x.shape[1] == 2 else (wp.vec3d, wp.mat33d)
+        types = {"x": vec, "v": vec, "C": mat, "Fe": mat, "Qb": mat, "sigma": mat}
+        src = {n: getattr(ref, n) for n in names} | own
+        self._s = {n: self._put(src[n], types.get(n, wp.float64)) for n in _STATE if n in src}
+
     def _grids(self, shape: tuple[int, ...], vec: Any, npar: int) -> None:
         """The device's grids: private P2G grids (one a slab), node velocity, wall impulse,
-        node mass, contact forces; the parameter, surface-code and error arrays."""
+        node mass, contact forces and kinds; the parameter, surface-code and error arrays.
+        ``_kg``: the grids by the kernels' names as they take them (2D: a last axis of 1)."""
         wp, dev, f8 = self._wp, self.device, self._wp.float64
         self._gm = wp.zeros((self.threads, *shape), dtype=f8, device=dev)
         self._gp = wp.zeros((self.threads, *shape), dtype=vec, device=dev)
@@ -1093,6 +1230,11 @@ class _HostStepper(ParticleSums):
             wp.zeros(shape, dtype=vec, device=dev) for _ in range(4)
         )
         self._gmass = wp.zeros(shape, dtype=f8, device=dev)
+        self._gkind = wp.zeros(shape, dtype=wp.int32, device=dev)
+        names = ("gm", "gp", "gv", "gimp", "gmass", "gfn", "gft", "gkind")
+        self._kg = {n: getattr(self, f"_{n}") for n in names}
+        if len(shape) == 2:
+            self._kg = {n: g.reshape((*g.shape, 1)) for n, g in self._kg.items()}
         self._par = wp.zeros(npar, dtype=f8, device=dev)
         self._surf = wp.zeros(self.n_particles, dtype=wp.int32, device=dev)
         self._err = wp.zeros(1, dtype=wp.int32, device=dev)  # a particle left the grid
@@ -1110,13 +1252,20 @@ class _HostStepper(ParticleSums):
                 wall |= nodes[:, a] <= self.lo + tol
         return np.flatnonzero(wall)
 
-    def _record(self, m: Any, grid_args: Any, g2p_state: list[str], shape: tuple[int, ...]) -> None:
+    def _record(self, ref: Any, sym: int = 0, pad: int = 0) -> None:
         """Record each slab's P2G, grid and G2P launches and start the host threads.
 
-        ``grid_args(r0)``: the grid kernel's arguments for the slab from row ``r0``;
-        ``g2p_state``: the particle arrays the G2P kernel takes after its model constants.
+        ``ref``: the reference solver (model, gravity, walls); ``sym``, ``pad``: 3D's
+        symmetry plane (on or off) and its ghost layers. The particle arrays one dimension's
+        G2P does not use (2D: ``Qb``; 3D: ``fzz``, ``szz``) go in empty.
         """
-        wp, dev, T, s = self._wp, self.device, self.threads, self._s
+        wp, dev, T, s, g, m = self._wp, self.device, self.threads, self._s, self._kg, ref.model
+        shape = g["gv"].shape
+        names = _STATE[:-2]  # (the G2P takes no mass and vol0)
+        empty = {
+            n: wp.zeros(0, dtype=s["Fe" if n == "Qb" else "J"].dtype, device=dev) for n in names
+        }
+        g2p_state = [s.get(n, empty[n]) for n in names]
         if isinstance(m, DruckerPrager):
             tb = float(np.tan(np.radians(m.friction_angle)))
             tp = float(np.tan(np.radians(m.dilation_angle)))
@@ -1135,13 +1284,16 @@ class _HostStepper(ParticleSums):
             a, b = int(pcut[k]), int(pcut[k + 1])
             r0, r1 = int(rcut[k]), int(rcut[k + 1])
             p_in = [s["x"], s["v"], s["C"], s["sigma"], s["J"], s["mass"], s["vol0"]]
-            p_in += [self.dx, self.dt, a, k, self._gm, self._gp, self._err]
-            q_in = [self._gv, self.dx, self.dt, *model, k, *(s[n] for n in g2p_state)]
+            p_in += [self.dx, self.dt, a, k, g["gm"], g["gp"], self._err]
+            g_in = [g["gm"], g["gp"], T, r0, self.dx, self.dt, float(ref.gravity), self._par]
+            g_in += [int(ref.walls == "sticky"), sym, pad, self.lo, *(*self.hi, 0.0)[:3]]
+            g_in += [g[n] for n in ("gv", "gimp", "gmass", "gfn", "gft", "gkind")]
+            q_in = [g["gv"], self.dx, self.dt, *model, k, *g2p_state]
             q_in += [self._surf, flag, self._cap["hs"], self._cap["hp"], self._cap["cp"], T]
             q_in += [self.n_particles, self._err]
             n_g2p = len(range(k, -(-self.n_particles // _G2P_CHUNK), T)) * _G2P_CHUNK
             dims = [b - a, (r1 - r0, *shape[1:]), n_g2p]
-            args = [p_in, grid_args(r0), q_in]
+            args = [p_in, g_in, q_in]
             self._cmds.append(
                 [
                     wp.launch(self._k[name], dim=d, inputs=i, device=dev, record_cmd=True)
@@ -1272,36 +1424,12 @@ class WarpMPM(_HostStepper):
         ref = reference
         wp = self._begin(ref, threads, device, _kernels)
         self.nx, self.ny = int(ref.nx), int(ref.ny)
-        m = ref.model
-        f8, vec2, mat2 = wp.float64, wp.vec2d, wp.mat22d
-        put = self._put
-        self._s = {
-            "x": put(ref.x, vec2),
-            "v": put(ref.v, vec2),
-            "C": put(ref.C, mat2),
-            "Fe": put(ref.Fe, mat2),
-            "J": put(ref.J, f8),
-            "fzz": put(ref.fe_zz, f8),
-            "sigma": put(ref.sigma, mat2),
-            "szz": put(ref.sigma_zz, f8),
-            "eps_vp": put(ref.eps_vp, f8),
-            "eps_qp": put(ref.eps_qp, f8),
-            "mass": put(ref.mass, f8),
-            "vol0": put(ref.vol0, f8),
-        }
-        self._grids((self.nx, self.ny), vec2, _NPAR)
+        self._put_state(ref, fzz=ref.fe_zz, szz=ref.sigma_zz)
+        self._grids((self.nx, self.ny), wp.vec2d, _NPAR)
         ii, jj = np.divmod(np.arange(self.nx * self.ny), self.ny)
         self._nodes = np.stack([ii * self.dx, jj * self.dx], axis=1)
         self._wall_nodes = self._wall_nodes_of(self._nodes, low=2)
-        T = self.threads
-
-        def grid_args(r0: int) -> list[Any]:
-            g_in = [self._gm, self._gp, T, r0, self.dx, self.dt, float(ref.gravity), self._par]
-            g_in += [int(ref.walls == "sticky"), self.lo, *self.hi]
-            return [*g_in, self._gv, self._gimp, self._gmass, self._gfn, self._gft]
-
-        state = ["x", "v", "C", "Fe", "J", "fzz", "sigma", "szz", "eps_vp", "eps_qp"]
-        self._record(m, grid_args, state, (self.nx, self.ny))
+        self._record(ref)
         # On the CPU a Warp array's .numpy() is a view of its memory: keep the views the host
         # reads and writes every step (the per-step .numpy() and .assign() calls cost about
         # 5 % of a 2D step at dx 10 mm); on CUDA they are copies and are made each step.

@@ -10,12 +10,14 @@ kernel, the wheel's own update in Python).
 What the two solvers share is written once in :mod:`terramech.continuum.fast`: the host side
 (``_HostStepper``: checks, device arrays, the slabs' recorded launches, host threads, state
 copies), the kernels' argument types (``_kernel``), the B-spline weights, the rim's friction
-law and the whole return on the principal strains (``principal_return``, with the soil
-models' ``pq_return`` and ``cap_return``). Particular to 3D:
+law, the whole return on the principal strains (``principal_return``, with the soil models'
+``pq_return`` and ``cap_return``) and the three step kernels themselves
+(``fast._stage_kernels``: one source, the dimension a compile-time constant, the parts below
+behind ``wp.static`` tests, compiled into this module). Particular to 3D:
 
 1. **P2G** (kernel ``p2g``): the 27 nodes around a particle, as in 2D (slabs into private grids
    on the CPU, one atomic launch on CUDA).
-2. **Grid** (kernel ``grid``): the 2D kernel's update plus the **fold** about the symmetry
+2. **Grid** (kernel ``grid``): the 2D update plus the **fold** about the symmetry
    plane (a node ``k`` dx above the plane adds the mass and the reflected momentum of its
    mirror ghost ``k`` dx below, a node on the plane doubles its own; the ghost's thread does
    nothing), the wheel's side face (rim or face by the nearer surface, as
@@ -26,8 +28,9 @@ models' ``pq_return`` and ``cap_return``). Particular to 3D:
    contact sums, its angle-binned rim forces and the wall force up on the device (atomic
    adds into small arrays), and only those come back.
 3. **G2P** (kernel ``g2p``): the principal stretches and directions of ``b = F_e* F_e*^T`` by
-   cyclic **Jacobi rotations** (float64 Givens rotations until the off-diagonal part is below
-   1e-36 of the diagonal, at most 10 sweeps; the reference's LAPACK ``eigh`` to round-off),
+   cyclic **Jacobi rotations** (``sym_eig``, here: float64 Givens rotations until the
+   off-diagonal part is below 1e-36 of the diagonal, at most 10 sweeps; the reference's
+   LAPACK ``eigh`` to round-off),
    **warm-started** from the particle's directions of the step before (``Q_b``): ``b``
    changes by ``dt C`` a step, so two sweeps finish instead of three or four; a rotation
    whose angle is below 1e-3 takes ``tan`` and ``cos`` from their series (to 1e-17), one
@@ -55,16 +58,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from terramech.continuum import fast
-from terramech.continuum.constitutive import (
-    ELASTIC,
-    MAX_VOLUME_RATIO,
-)
-from terramech.continuum.fast import (
-    _G2P_CHUNK,
-    _HostStepper,
-    _kernel,
-    warp_available,
-)
+from terramech.continuum.fast import _HostStepper, _kernel, warp_available
 from terramech.continuum.mpm3d import ReferenceMPM3D
 from terramech.errors import ParameterError
 
@@ -75,16 +69,14 @@ Array = NDArray[np.float64]
 
 @cache
 def _kernels() -> tuple[Any, dict[str, Any]]:
-    """Import Warp and build the three 3D kernels (once per process)."""
+    """Import Warp and build the three 3D kernels (once per process): the step's kernels of
+    :func:`terramech.continuum.fast._stage_kernels` (with this module's eigensolver, compiled
+    into this Warp module) and the device reductions."""
     wp = importlib.import_module("warp")
     wp.init()
     wp.set_module_options({"enable_backward": False}, module=__name__)
     f8, vec3, mat3 = wp.float64, wp.vec3d, wp.mat33d
-    # the 2D kernels' cap return (a wp.func of terramech.continuum.fast; Warp compiles it into
-    # this module's G2P kernel): one cap return for the 2D and the 3D solver
-    shared = fast._kernels()[1]
-    principal_return, bspline = shared["principal_return"], shared["bspline"]
-    rim_friction = shared["rim_friction"]
+    shared = fast._kernels()[1]  # the wp.funcs the 2D kernels call, the returns among them
 
     def rotation(app, aqq, apq):  # pragma: no cover - runs inside Warp
         """Jacobi rotation (c, s, t) that zeroes a_pq (Numerical Recipes' convention).
@@ -125,337 +117,41 @@ def _kernels() -> tuple[Any, dict[str, Any]]:
         accumulate on ``Q0``'s columns, so a ``Q0`` near ``b``'s eigenvectors saves sweeps.
         """
         a = wp.transpose(Q0) * b * Q0
-        a00 = a[0, 0]
-        a11 = a[1, 1]
-        a22 = a[2, 2]
-        a01 = f8(0.5) * (a[0, 1] + a[1, 0])
-        a02 = f8(0.5) * (a[0, 2] + a[2, 0])
-        a12 = f8(0.5) * (a[1, 2] + a[2, 1])
+        dg = vec3(a[0, 0], a[1, 1], a[2, 2])  # the diagonal
+        # the off-diagonal a_pq under the third index r: (a_12, a_02, a_01)
+        od = vec3(
+            f8(0.5) * (a[1, 2] + a[2, 1]),
+            f8(0.5) * (a[0, 2] + a[2, 0]),
+            f8(0.5) * (a[0, 1] + a[1, 0]),
+        )
         Q = Q0
         for _sweep in range(10):
-            off = a01 * a01 + a02 * a02 + a12 * a12
-            if off <= f8(1e-36) * (a00 * a00 + a11 * a11 + a22 * a22):
+            off = od[2] * od[2] + od[1] * od[1] + od[0] * od[0]
+            if off <= f8(1e-36) * (dg[0] * dg[0] + dg[1] * dg[1] + dg[2] * dg[2]):
                 break
-            # (p, q) = (0, 1), r = 2
-            r = rotation(a00, a11, a01)
-            c = r[0]
-            s = r[1]
-            a00 = a00 - r[2] * a01
-            a11 = a11 + r[2] * a01
-            a01 = f8(0.0)
-            x = a02
-            a02 = c * x - s * a12
-            a12 = s * x + c * a12
-            for i in range(3):
-                vp = Q[i, 0]
-                Q[i, 0] = c * vp - s * Q[i, 1]
-                Q[i, 1] = s * vp + c * Q[i, 1]
-            # (0, 2), r = 1
-            r = rotation(a00, a22, a02)
-            c = r[0]
-            s = r[1]
-            a00 = a00 - r[2] * a02
-            a22 = a22 + r[2] * a02
-            a02 = f8(0.0)
-            x = a01
-            a01 = c * x - s * a12
-            a12 = s * x + c * a12
-            for i in range(3):
-                vp = Q[i, 0]
-                Q[i, 0] = c * vp - s * Q[i, 2]
-                Q[i, 2] = s * vp + c * Q[i, 2]
-            # (1, 2), r = 0
-            r = rotation(a11, a22, a12)
-            c = r[0]
-            s = r[1]
-            a11 = a11 - r[2] * a12
-            a22 = a22 + r[2] * a12
-            a12 = f8(0.0)
-            x = a01
-            a01 = c * x - s * a02
-            a02 = s * x + c * a02
-            for i in range(3):
-                vp = Q[i, 1]
-                Q[i, 1] = c * vp - s * Q[i, 2]
-                Q[i, 2] = s * vp + c * Q[i, 2]
-        return vec3(a00, a11, a22), Q
+            for pair in range(3):  # (p, q) = (0, 1), (0, 2), (1, 2); r the third index
+                p = pair // 2
+                q = (pair + 3) // 2
+                r = 2 - pair
+                rot = rotation(dg[p], dg[q], od[r])
+                c = rot[0]
+                s = rot[1]
+                dg[p] = dg[p] - rot[2] * od[r]
+                dg[q] = dg[q] + rot[2] * od[r]
+                od[r] = f8(0.0)
+                x = od[q]  # a_pr, and od[p] is a_qr
+                od[q] = c * x - s * od[p]
+                od[p] = s * x + c * od[p]
+                for i in range(3):
+                    vp = Q[i, p]
+                    Q[i, p] = c * vp - s * Q[i, q]
+                    Q[i, q] = s * vp + c * Q[i, q]
+        return dg, Q
 
     sym_eig.__annotations__ = {"b": mat3, "Q0": mat3}
     sym_eig = wp.func(sym_eig)
 
-    def off_grid(bx, by, bz, nx, ny, nz):  # pragma: no cover - runs inside Warp
-        """Whether the 27-node stencil from base node (bx, by, bz) leaves the grid."""
-        return bx < 0 or by < 0 or bz < 0 or bx + 2 >= nx or by + 2 >= ny or bz + 2 >= nz
-
-    off_grid.__annotations__ = {
-        "bx": int, "by": int, "bz": int, "nx": int, "ny": int, "nz": int,
-    }  # fmt: skip
-    off_grid = wp.func(off_grid)
-
-    def p2g(x, v, C, sigma, J, mass, vol0, dx, dt, start, slot, gm, gp, err):  # pragma: no cover
-        p = wp.tid() + start
-        inv = f8(1.0) / dx
-        xs = x[p] * inv
-        bx = int(wp.floor(xs[0] - f8(0.5)))
-        by = int(wp.floor(xs[1] - f8(0.5)))
-        bz = int(wp.floor(xs[2] - f8(0.5)))
-        if off_grid(bx, by, bz, gm.shape[1], gm.shape[2], gm.shape[3]):
-            err[0] = 1  # off the grid (or not finite): WarpMPM3D.step raises
-            return
-        fx = xs - vec3(f8(bx), f8(by), f8(bz))
-        wx = bspline(fx[0])
-        wy = bspline(fx[1])
-        wz = bspline(fx[2])
-        m = mass[p]
-        affine = (-dt * f8(4.0) * inv * inv * vol0[p] * J[p]) * sigma[p] + m * C[p]
-        mv = m * v[p]
-        offs = vec3(f8(0.0), f8(1.0), f8(2.0))  # (f8(i) would retype the loop variable)
-        for i in range(3):
-            for j in range(3):
-                for k in range(3):
-                    w = wx[i] * wy[j] * wz[k]
-                    dpos = (vec3(offs[i], offs[j], offs[k]) - fx) * dx
-                    wp.atomic_add(gm, slot, bx + i, by + j, bz + k, w * m)
-                    wp.atomic_add(gp, slot, bx + i, by + j, bz + k, w * (mv + affine * dpos))
-
-    def grid(
-        gm,
-        gp,
-        slots,
-        row0,
-        dx,
-        dt,
-        gravity,
-        par,
-        sticky,
-        sym,
-        pad,
-        lo,
-        hix,
-        hiy,
-        hiz,
-        gv,
-        gimp,
-        gmass,
-        gfn,
-        gft,
-        gkind,
-    ):  # pragma: no cover
-        a, j, k = wp.tid()
-        i = a + row0
-        if sym != 0 and k < pad:
-            return  # a ghost: folded into, and written by, its mirror node's thread
-        m = f8(0.0)
-        mom = vec3(f8(0.0), f8(0.0), f8(0.0))
-        for s in range(slots):
-            m += gm[s, i, j, k]
-            mom += gp[s, i, j, k]
-            gm[s, i, j, k] = f8(0.0)
-            gp[s, i, j, k] = vec3(f8(0.0), f8(0.0), f8(0.0))
-        wgt = f8(1.0)
-        mirror = wp.int32(-1)
-        if sym != 0:
-            if k == pad:
-                m = f8(2.0) * m
-                mom = vec3(f8(2.0) * mom[0], f8(2.0) * mom[1], f8(0.0))
-                wgt = f8(0.5)
-            elif k <= 2 * pad:
-                mirror = 2 * pad - k
-                mg = f8(0.0)
-                mo = vec3(f8(0.0), f8(0.0), f8(0.0))
-                for s in range(slots):
-                    mg += gm[s, i, j, mirror]
-                    mo += gp[s, i, j, mirror]
-                    gm[s, i, j, mirror] = f8(0.0)
-                    gp[s, i, j, mirror] = vec3(f8(0.0), f8(0.0), f8(0.0))
-                m = m + mg
-                mom = mom + vec3(mo[0], mo[1], -mo[2])
-        vel = vec3(f8(0.0), f8(0.0), f8(0.0))
-        if m > f8(0.0):
-            vel = mom / m
-            vel = vec3(vel[0], vel[1] - dt * gravity, vel[2])
-        vel = vel * par[0]  # the damping factor exp(-damping dt), or 1
-        xi = f8(i) * dx
-        yj = f8(j) * dx
-        zk = f8(k) * dx
-        # the half wheel (par[1:15]: RigidWheel.kernel_parameters; par[15]: the face's z)
-        fn = vec3(f8(0.0), f8(0.0), f8(0.0))
-        ft = vec3(f8(0.0), f8(0.0), f8(0.0))
-        kind = wp.int32(0)
-        if par[1] != f8(0.0) and m > f8(0.0):
-            rx = xi - par[2]
-            ry = yj - par[3]
-            dist = wp.sqrt(rx * rx + ry * ry)
-            drim = par[7] - dist
-            dface = par[15] - zk
-            if drim > f8(0.0) and dface > f8(-0.5) * dx:
-                face = dface < drim
-                if face or dist > f8(0.0):
-                    n = vec3(f8(0.0), f8(0.0), f8(1.0))
-                    if not face:
-                        n = vec3(rx / dist, ry / dist, f8(0.0))
-                    vw = vec3(par[5] + par[6] * ry, par[4] - par[6] * rx, f8(0.0))
-                    vr = vel - vw
-                    vn = wp.dot(vr, n)
-                    if vn < f8(0.0):
-                        vt = vr - vn * n
-                        vtn = wp.sqrt(wp.dot(vt, vt))
-                        keep = f8(0.0)
-                        if vtn > f8(0.0):
-                            mu = par[8]
-                            if par[9] != f8(0.0) and not face:  # the rim's regularised law
-                                mu = rim_friction(par, rx, ry)
-                            keep = wp.max(f8(0.0), f8(1.0) - mu * -vn / vtn)
-                        vt_new = vt * keep
-                        vel = vw + vt_new
-                        mw = m * wgt
-                        fn = (mw * vn / dt) * n
-                        ft = -(mw / dt) * (vt_new - vt)
-                        kind = 1
-                        if face:
-                            kind = 2
-        gfn[i, j, k] = fn
-        gft[i, j, k] = ft
-        gkind[i, j, k] = kind
-        before = vel
-        eps = f8(1e-9) * dx
-        left = xi <= lo + eps
-        right = xi >= hix - eps
-        floor = yj <= lo + eps
-        top = yj >= hiy - eps
-        front = sym == 0 and zk <= lo + eps
-        back = zk >= hiz - eps
-        vx = vel[0]
-        vy = vel[1]
-        vz = vel[2]
-        if sticky != 0:
-            if left or right or floor or top or front or back:
-                vx = f8(0.0)
-                vy = f8(0.0)
-                vz = f8(0.0)
-        else:
-            if left and vx < f8(0.0):
-                vx = f8(0.0)
-            if right and vx > f8(0.0):
-                vx = f8(0.0)
-            if floor and vy < f8(0.0):
-                vy = f8(0.0)
-            if top and vy > f8(0.0):
-                vy = f8(0.0)
-            if front and vz < f8(0.0):
-                vz = f8(0.0)
-            if back and vz > f8(0.0):
-                vz = f8(0.0)
-        vel = vec3(vx, vy, vz)
-        gimp[i, j, k] = (m * wgt) * (vel - before)
-        gmass[i, j, k] = m * wgt
-        if sym != 0 and k == pad:
-            vel = vec3(vel[0], vel[1], f8(0.0))  # the plane: normal velocity zero
-        gv[i, j, k] = vel
-        if mirror >= 0:
-            gv[i, j, mirror] = vec3(vel[0], vel[1], -vel[2])
-
-    def g2p(
-        gv,
-        dx,
-        dt,
-        K,
-        G,
-        tb,
-        tp,
-        d,
-        cut,
-        tcut,
-        start,
-        x,
-        v,
-        C,
-        Fe,
-        Qb,
-        J,
-        sigma,
-        eps_vp,
-        eps_qp,
-        surf,
-        cap,
-        hs,
-        hp,
-        cp,
-        slabs,
-        n,
-        err,
-    ):  # pragma: no cover
-        # particle chunks dealt round-robin to the host threads (start: this thread's
-        # number), so that the costly cap returns under a wheel are shared among them
-        t = wp.tid()
-        p = ((t // _G2P_CHUNK) * slabs + start) * _G2P_CHUNK + t % _G2P_CHUNK
-        if p >= n:
-            return
-        inv = f8(1.0) / dx
-        xs = x[p] * inv
-        bx = int(wp.floor(xs[0] - f8(0.5)))
-        by = int(wp.floor(xs[1] - f8(0.5)))
-        bz = int(wp.floor(xs[2] - f8(0.5)))
-        if off_grid(bx, by, bz, gv.shape[0], gv.shape[1], gv.shape[2]):
-            err[0] = 1
-            return
-        fx = xs - vec3(f8(bx), f8(by), f8(bz))
-        wx = bspline(fx[0])
-        wy = bspline(fx[1])
-        wz = bspline(fx[2])
-        vn = vec3(f8(0.0), f8(0.0), f8(0.0))
-        B = mat3(f8(0.0))
-        offs = vec3(f8(0.0), f8(1.0), f8(2.0))
-        for i in range(3):
-            for j in range(3):
-                for k in range(3):
-                    w = wx[i] * wy[j] * wz[k]
-                    dpos = (vec3(offs[i], offs[j], offs[k]) - fx) * dx
-                    vi = gv[bx + i, by + j, bz + k]
-                    vn += w * vi
-                    B += w * wp.outer(vi, dpos)
-        Cn = f8(4.0) * inv * inv * B
-        v[p] = vn
-        C[p] = Cn
-        x[p] = x[p] + dt * vn
-        L = wp.identity(n=3, dtype=f8) + dt * Cn
-        Jt = J[p] * wp.determinant(L)
-        Jn = wp.min(Jt, f8(MAX_VOLUME_RATIO))  # separation: constitutive.limit_volume_ratio
-        J[p] = Jn
-        F = L * Fe[p]
-        lam, Q = sym_eig(F * wp.transpose(F), Qb[p])
-        Qb[p] = Q
-        e1 = f8(0.5) * wp.log(lam[0])
-        e2 = f8(0.5) * wp.log(lam[1])
-        e3 = f8(0.5) * wp.log(lam[2])
-        # either soil model's return, in Cauchy stress (moduli K / J and G / J): the 2D
-        # kernel's own
-        nn, sp, evp, dq, code = principal_return(
-            vec3(e1, e2, e3), eps_vp[p], K, G, Jn, Jt, tb, tp, d, cut, tcut, cap, hs, hp, cp
-        )
-        eps_vp[p] = evp
-        eps_qp[p] = eps_qp[p] + dq
-        plastic = code != int(ELASTIC)
-        surf[p] = code
-        n1 = nn[0]
-        n2 = nn[1]
-        n3 = nn[2]
-        s1 = sp[0]
-        s2 = sp[1]
-        s3 = sp[2]
-        q1 = vec3(Q[0, 0], Q[1, 0], Q[2, 0])
-        q2 = vec3(Q[0, 1], Q[1, 1], Q[2, 1])
-        q3 = vec3(Q[0, 2], Q[1, 2], Q[2, 2])
-        P1 = wp.outer(q1, q1)
-        P2 = wp.outer(q2, q2)
-        P3 = wp.outer(q3, q3)
-        if plastic:
-            Fe[p] = (wp.exp(n1 - e1) * P1 + wp.exp(n2 - e2) * P2 + wp.exp(n3 - e3) * P3) * F
-        else:  # an elastic step keeps the trial state: F_e = F_e*
-            Fe[p] = F
-        sigma[p] = s1 * P1 + s2 * P2 + s3 * P3
-
-    kernels = {"p2g": _kernel(wp, p2g, 3), "grid": _kernel(wp, grid, 3), "g2p": _kernel(wp, g2p, 3)}
+    kernels = fast._stage_kernels(wp, 3, shared | {"sym_eig": sym_eig}, __name__)
 
     def contact_sums(gfn, gft, gkind, dx, cx, cy, pi, scale, nb, sums, bins):  # pragma: no cover
         """The sums of ``RigidWheel.contact_sums`` over the contact nodes (see _SUMS)."""
@@ -599,27 +295,12 @@ class WarpMPM3D(_HostStepper):
         self.pad = int(ref.pad)
         self.nodes = np.array(ref.nodes, float)
         self.node_weight = np.array(ref.node_weight, float)
-        m = ref.model
         dev = self.device
-        f8, vec3, mat3 = wp.float64, wp.vec3d, wp.mat33d
-        put = self._put
-        self._s = {
-            "x": put(ref.x, vec3),
-            "v": put(ref.v, vec3),
-            "C": put(ref.C, mat3),
-            "Fe": put(ref.Fe, mat3),
-            # the principal directions of F_e F_e^T, the Jacobi's warm start (see sym_eig)
-            "Qb": put(np.linalg.eigh(ref.Fe @ np.swapaxes(ref.Fe, 1, 2))[1], mat3),
-            "J": put(ref.J, f8),
-            "sigma": put(ref.sigma, mat3),
-            "eps_vp": put(ref.eps_vp, f8),
-            "eps_qp": put(ref.eps_qp, f8),
-            "mass": put(ref.mass, f8),
-            "vol0": put(ref.vol0, f8),
-        }
+        f8, vec3 = wp.float64, wp.vec3d
+        # Qb: the principal directions of F_e F_e^T, the Jacobi's warm start (see sym_eig)
+        self._put_state(ref, Qb=np.linalg.eigh(ref.Fe @ np.swapaxes(ref.Fe, 1, 2))[1])
         shape = (self.nx, self.ny, self.nz)
         self._grids(shape, vec3, 16)
-        self._gkind = wp.zeros(shape, dtype=wp.int32, device=dev)
         self._wall_nodes = self._wall_nodes_of(self.nodes, low=2 if self.symmetry else 3)
         self._dwall = wp.array(self._wall_nodes.astype(np.int32), dtype=wp.int32, device=dev)
         self._wsum = wp.zeros(1, dtype=vec3, device=dev)
@@ -628,15 +309,7 @@ class WarpMPM3D(_HostStepper):
         nb = max([int(b._dist_bins) for b in self.bodies], default=1)
         self._bins = wp.zeros(4 * nb, dtype=f8, device=dev)
         self._pre: tuple[Any, ...] | None = None  # the body's state before the last step
-        T = self.threads
-
-        def grid_args(r0: int) -> list[Any]:
-            g_in = [self._gm, self._gp, T, r0, self.dx, self.dt, float(ref.gravity), self._par]
-            g_in += [int(ref.walls == "sticky"), int(self.symmetry), self.pad, self.lo, *self.hi]
-            return [*g_in, self._gv, self._gimp, self._gmass, self._gfn, self._gft, self._gkind]
-
-        state = ["x", "v", "C", "Fe", "Qb", "J", "sigma", "eps_vp", "eps_qp"]
-        self._record(m, grid_args, state, shape)
+        self._record(ref, int(self.symmetry), self.pad)
 
     # ------------------------------------------------------------------ stepping
     def step(self) -> None:

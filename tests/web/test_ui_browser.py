@@ -444,7 +444,7 @@ def test_robot_budget(page: Watched, server: str, tmp_path: Path, artefact_dir: 
     p.click("#run-budget")
     p.locator("#budget tbody tr").first.wait_for()
     assert "required traction" in p.locator("#budget").inner_text()
-    assert _plotted(p) == 2
+    assert _plotted(p) == 3  # the resistance bars, available and required traction
     _shot(page, tmp_path, artefact_dir, "robot-budget")
     page.clean()
 

@@ -1,8 +1,8 @@
 """The soil bin's walls: why ``simulate_wheel`` defaults to sticky (fixed) walls (slow).
 
 Block's wheel at the seed's case (5.8 kN, s = 0.23, Norfolk sandy loam, 2D plane strain under
-the plane-strain beta policy, linear Drucker-Prager, dx 40 mm, 0.15 m/s, the default 0.8 m
-roll and start) on a 2.2 m bed (the derived default) and on a 3.8 m bed: the same stretch of
+the plane-strain beta policy, linear Drucker-Prager, dx 40 mm, 0.15 m/s, a 0.8 m roll (the
+default until 2026-12-24, now set here) and the default start) on a 2.2 m bed (the derived default) and on a 3.8 m bed: the same stretch of
 roll, the far wall 0.7 m or 2.3 m ahead of the axle at its end. With frictionless (slip)
 walls only the end walls take the wheel's horizontal push on the soil, and net traction
 depends on the bed's length beyond any far-wall clearance; with sticky walls (the floor
@@ -26,6 +26,7 @@ CASE = {
     "dx": 0.04,
     "solver": "warp",
     "threads": 2,
+    "roll_distance": 0.8,
 }
 BEDS = ((2.2, 0.5), (3.8, 0.5))
 

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import socket
+import sys
 import tomllib
 import warnings
+from pathlib import Path
 from typing import Any
 
 with warnings.catch_warnings():  # newer Starlette suggests httpx2 for its TestClient
@@ -25,6 +28,19 @@ SAND = {  # the values of shibly2005-dry-sand (Wong's LLL dry sand with a Janosi
     "name": "test sand",
 }
 WHEEL = {"kind": "rigid_wheel", "radius": 0.5, "width": 0.3}
+
+
+def free_port() -> int:
+    """A TCP port on the loopback interface that nothing listens on now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def terramech_command() -> list[str]:
+    """The ``terramech`` console script of this interpreter (or ``python -m terramech.cli``)."""
+    exe = Path(sys.executable).with_name("terramech")
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "terramech.cli"]
 
 
 def make_client(db_url: str, **kwargs: Any) -> TestClient:

@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import socket
 import subprocess
 import sys
 import time
@@ -23,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from _web_helpers import free_port
 
 # a real Chromium and a real server: ~30-45 s a module, in the slow step of .ci/run
 pytestmark = pytest.mark.slow
@@ -57,17 +57,11 @@ LAPTOP = {"width": 1366, "height": 768}
 TABLET = {"width": 768, "height": 1024}
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 @pytest.fixture(scope="module")
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """``terramech serve`` in a subprocess on a free port; its URL."""
     tmp = tmp_path_factory.mktemp("ui")
-    port = _free_port()
+    port = free_port()
     script = Path(sys.executable).with_name("terramech")
     cmd = [str(script)] if script.exists() else [sys.executable, "-m", "terramech.cli"]
     log = open(tmp / "server.log", "w")  # noqa: SIM115 - closed below
@@ -457,7 +451,7 @@ def test_token_asked_once_and_sent(browser: Any, tmp_path: Path) -> None:
 
     from terramech.web import create_app
 
-    port = _free_port()
+    port = free_port()
     app = create_app(db_url=f"sqlite:///{tmp_path / 't.db'}", token="s3cret")
     srv = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
     thread = threading.Thread(target=srv.run, daemon=True)

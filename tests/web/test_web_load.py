@@ -23,11 +23,9 @@ import json
 import os
 import random
 import signal
-import socket
 import sqlite3
 import statistics
 import subprocess
-import sys
 import threading
 import time
 from collections import Counter
@@ -38,7 +36,7 @@ from typing import Any
 
 import httpx
 import pytest
-from _web_helpers import SAND, WHEEL
+from _web_helpers import SAND, WHEEL, free_port, terramech_command
 
 pytestmark = pytest.mark.slow
 
@@ -51,25 +49,14 @@ HEALTH_BOUND_S = 3.0  # every /healthz poll answered within this [s] (1.2 s seen
 CLIENT_TIMEOUT_S = 30.0
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _terramech() -> list[str]:
-    exe = Path(sys.executable).with_name("terramech")
-    return [str(exe)] if exe.exists() else [sys.executable, "-m", "terramech.cli"]
-
-
 class Server:
     """``terramech serve`` on a free loopback port over the SQLite file ``db``."""
 
     def __init__(self, db: Path, log: Path) -> None:
-        self.port = _free_port()
+        self.port = free_port()
         self.base = f"http://127.0.0.1:{self.port}"
         self.proc = subprocess.Popen(
-            [*_terramech(), "serve", "--port", str(self.port), "--db", f"sqlite:///{db}"],
+            [*terramech_command(), "serve", "--port", str(self.port), "--db", f"sqlite:///{db}"],
             stdout=subprocess.DEVNULL,
             stderr=open(log, "ab"),  # noqa: SIM115 - closed with the process
             env={**os.environ, "TERRAMECH_TOKEN": TOKEN, "TERRAMECH_LOG_LEVEL": "warning"},

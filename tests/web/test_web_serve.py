@@ -5,9 +5,7 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
-import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -15,7 +13,7 @@ from typing import Any
 
 import httpx
 import pytest
-from _web_helpers import SAND, WHEEL, make_client
+from _web_helpers import SAND, WHEEL, free_port, make_client, terramech_command
 from typer.testing import CliRunner
 
 from _cli_helpers import one_error_line
@@ -25,24 +23,13 @@ from terramech.store import Store
 runner = CliRunner()
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _terramech() -> list[str]:
-    exe = Path(sys.executable).with_name("terramech")
-    return [str(exe)] if exe.exists() else [sys.executable, "-m", "terramech.cli"]
-
-
 @pytest.fixture
 def server(tmp_path: Path) -> Iterator[tuple[str, str, subprocess.Popen[bytes]]]:
     """A real `terramech serve` on a free port, its database a SQLite file in tmp_path."""
-    port = _free_port()
+    port = free_port()
     url = f"sqlite:///{tmp_path / 'served.db'}"
     proc = subprocess.Popen(
-        [*_terramech(), "serve", "--port", str(port), "--db", url],
+        [*terramech_command(), "serve", "--port", str(port), "--db", url],
         stdout=subprocess.DEVNULL,
         stderr=open(tmp_path / "server.log", "wb"),  # noqa: SIM115 - closed with the process
         env={**os.environ, "TERRAMECH_LOG_LEVEL": "warning"},

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import socket
 import sqlite3
 import subprocess
 import tempfile
@@ -16,6 +15,7 @@ from typing import Any
 
 import pytest
 import sqlalchemy as sa
+from _web_helpers import free_port
 
 from terramech.errors import ParameterError
 from terramech.store import HEAD_REVISION, Store, _engine, current_revision, default_url, upgrade
@@ -139,12 +139,6 @@ def test_default_url_in_the_user_data_dir(tmp_path: Path, monkeypatch: pytest.Mo
 
 
 # ----------------------------------------------------------------------------- PostgreSQL
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 def _pg_bin(name: str) -> str | None:
     found = shutil.which(name)
     if found:
@@ -182,7 +176,7 @@ def postgres_url() -> Iterator[str]:
             pytest.skip("PostgreSQL test: running as root without runuser")
         run_as = [runuser, "-u", "postgres", "--"]
         os.chown(root, pw.pw_uid, pw.pw_gid)
-    data, sock, port = root / "data", root, _free_port()
+    data, sock, port = root / "data", root, free_port()
     env = {**os.environ, "LC_ALL": "C"}
     init = subprocess.run(
         [*run_as, initdb, "-D", str(data), "-A", "trust", "-U", "tm", "-E", "UTF8"],

@@ -2,12 +2,12 @@
 
 Block's wheel at the seed's case (5.8 kN, s = 0.23, Norfolk sandy loam, 2D plane strain under
 the plane-strain beta policy, linear Drucker-Prager, dx 40 mm, 0.15 m/s, a 0.8 m roll (the
-default until 2026-12-24, now set here) and the default start) on a 2.2 m bed (the derived default) and on a 3.8 m bed: the same stretch of
-roll, the far wall 0.7 m or 2.3 m ahead of the axle at its end. With frictionless (slip)
-walls only the end walls take the wheel's horizontal push on the soil, and net traction
-depends on the bed's length beyond any far-wall clearance; with sticky walls (the floor
-holds the soil, as the seed's fixed walls do) it does not. docs/continuum.md, "The bin's
-walls". About a minute on two threads.
+default until 2026-12-24, now set here) and the default start) on a 2.2 m bed (the bed the 0.8
+m roll derives) and on a 3.8 m bed: the same stretch of roll, the far wall 0.7 m or 2.3 m ahead
+of the axle at its end. With frictionless (slip) walls only the end walls take the wheel's
+horizontal push on the soil, and net traction depends on the bed's length beyond any far-wall
+clearance; with sticky walls (the floor holds the soil, as the seed's fixed walls do) it does
+not. docs/continuum.md, "The bin's walls". About a minute on two threads.
 """
 
 from functools import cache

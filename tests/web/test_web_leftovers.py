@@ -226,3 +226,17 @@ def test_a_simulation_process_whose_server_is_gone_ends() -> None:
     t0 = time.monotonic()
     _simulation_process(size, req, theirs)  # returns (no exception, no result computed)
     assert time.monotonic() - t0 < 5.0
+
+
+def test_nested_schemas_name_the_keys_a_case_file_requires(db_url: str) -> None:
+    # the Robot page marks required fields from this extension; it must be the file schema's
+    # own required keys (terramech.schema), not a list kept in the page
+    from terramech import schema
+
+    with make_client(db_url) as c:
+        schemas = c.get("/openapi.json").json()["components"]["schemas"]
+    for model, table in (("RobotFields", schema.ROBOT), ("WheelDesignSweepFields", schema.SWEEP)):
+        got = schemas[model]["x-required-in-file"]
+        assert got == [f.name for f in table.fields if f.required]
+        assert "required" not in schemas[model]  # nested: a catalogue entry may supply them
+        assert got and set(got) <= set(schemas[model]["properties"])

@@ -178,9 +178,14 @@ def model_of(
             fields[f.name] = (_annotation(f), Field(..., description=desc))
         else:
             fields[f.name] = (_annotation(f) | None, Field(None, description=desc))
+    # the nested variant keeps the file's required keys for forms to mark (an OpenAPI extension)
+    in_file = [f.name for f in table.fields if f.required and f.name in fields]
+    extra: dict[str, Any] | None = (
+        {"x-required-in-file": in_file} if in_file and not required else None
+    )
     model = create_model(
         name,
-        __config__=ConfigDict(extra="forbid"),
+        __config__=ConfigDict(extra="forbid", json_schema_extra=extra),
         __doc__=table.description,
         **fields,
     )

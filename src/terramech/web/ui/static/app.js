@@ -1028,8 +1028,6 @@ function showSimulation(run, w, div) {
 /* list fields of a robot case: typed as "a, b, c" (or "start:stop:step" for a range) */
 const ROBOT_LISTS = { robot: ["axle_positions", "driven_axles"], sweep: ["diameters", "widths", "grouser_heights"] };
 const ROBOT_BOOLS = ["driven_axles"];
-/* the [robot] table's required keys (terramech schema robot) */
-const ROBOT_REQUIRED = ["mass", "axle_positions", "cg_position", "cg_height", "track"];
 function listText(v) {
   if (!Array.isArray(v)) return v === undefined || v === null ? "" : String(v);
   return v.map((x) => (typeof x === "boolean" ? (x ? "yes" : "no") : String(x))).join(", ");
@@ -1043,14 +1041,15 @@ function readList(text, name, bool) {
     throw { field: name, message: `${name}: '${s}' is not yes or no (one per axle, separated by commas)` };
   });
 }
-/* a schema of its section: list fields typed as text, some keys left out, required marked */
-async function sectionSchema(name, drop, required) {
+/* a schema of its section: list fields typed as text, some keys left out, and the keys a case
+   file requires (the schema's x-required-in-file) marked */
+async function sectionSchema(name, drop) {
   const s = JSON.parse(JSON.stringify(await schemaOf(name)));
   for (const k of drop || []) delete s.properties[k];
   for (const [k, p] of Object.entries(s.properties)) {
     if (Object.values(ROBOT_LISTS).flat().includes(k)) s.properties[k] = { type: "string", description: p.description + "; a list separated by commas" };
   }
-  s.required = required || [];
+  s.required = s["x-required-in-file"] || [];
   return s;
 }
 function readSection(form) {
@@ -1079,10 +1078,10 @@ function budgetRows(b) {
 }
 async function initRobot() {
   const forms = { case: $("#case-form"), robot: $("#robot-form"), wheel: $("#wheel-form"), operation: $("#operation-form"), options: $("#options-form"), sweep: $("#sweep-form") };
-  buildForm(forms.robot, await sectionSchema("RobotFields", [], ROBOT_REQUIRED));
+  buildForm(forms.robot, await sectionSchema("RobotFields"));
   buildForm(forms.wheel, await sectionSchema("RobotWheel", ["id", "name", "inflation_pressure"]));
   buildForm(forms.operation, await sectionSchema("Operation"));
-  buildForm(forms.sweep, await sectionSchema("WheelDesignSweepFields", [], ["diameters", "widths"]));
+  buildForm(forms.sweep, await sectionSchema("WheelDesignSweepFields"));
   const example = JSON.parse($("#robot-example").textContent);
   const wsel = $("#wheel-select"), tsel = $("#terrain-select"), rsel = $("#robot-select");
   const wheels = await api("GET", "/api/catalogue/wheels");

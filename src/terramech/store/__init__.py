@@ -22,7 +22,7 @@ Examples
 >>> store.get("soils", rid).name
 'my loam'
 >>> store.revision()
-'0002'
+'0003'
 """
 
 from __future__ import annotations
@@ -52,12 +52,15 @@ from terramech.store._tables import jobs, metadata, records, runs
 __all__ = [
     "HEAD_REVISION",
     "KINDS",
+    "RUN_NAME_MAX",
+    "RUN_NOTE_MAX",
     "JobRow",
     "Record",
     "RunRow",
     "Store",
     "default_url",
     "metadata",
+    "run_name",
 ]
 
 log = logging.getLogger("terramech.store")
@@ -65,7 +68,11 @@ log = logging.getLogger("terramech.store")
 #: The kinds of record a user keeps.
 KINDS = ("soils", "tyres", "tractors", "robots", "measurements")
 #: The newest schema revision (the last migration script).
-HEAD_REVISION = "0002"
+HEAD_REVISION = "0003"
+#: Longest name of a saved run [characters] (the ``runs.name`` column).
+RUN_NAME_MAX = 200
+#: Longest note of a saved run [characters].
+RUN_NOTE_MAX = 10_000
 #: Job states; ``queued`` and ``running`` are active, the others final.
 ACTIVE = ("queued", "running")
 #: How long a SQLite writer waits for another writer's lock [ms].
@@ -83,6 +90,26 @@ def default_url() -> str:
     directory = Path(platformdirs.user_data_dir("terramech", appauthor=False))
     directory.mkdir(parents=True, exist_ok=True)
     return f"sqlite:///{directory / 'terramech.db'}"
+
+
+def run_name(kind: str, inputs: Mapping[str, Any]) -> str:
+    """The name a run gets when it is saved: its kind and what it ran (the model, the
+    robot's title, the tractor, the material), e.g. ``"curve: wong_reece"``."""
+    case = inputs.get("case") if isinstance(inputs.get("case"), Mapping) else {}
+    robot = inputs.get("robot") if isinstance(inputs.get("robot"), Mapping) else {}
+    what: Any = (
+        inputs.get("model")
+        or (case or {}).get("title")
+        or (case or {}).get("model")
+        or (robot or {}).get("title")
+        or inputs.get("robot_id")
+        or inputs.get("tractor_id")
+        or inputs.get("material")
+    )
+    if what is None and isinstance(inputs.get("models"), list):
+        what = ", ".join(str(m) for m in inputs["models"])
+    text = f"{kind}: {what}" if what else kind
+    return text[:RUN_NAME_MAX]
 
 
 def _now() -> _dt.datetime:
@@ -134,11 +161,15 @@ class RunRow:
     created_at: str | None
     terramech_version: str | None
     job_id: str | None
+    name: str = ""
+    note: str | None = None
 
     def to_dict(self, *, with_result: bool = True) -> dict[str, Any]:
         out = {
             "id": self.id,
             "kind": self.kind,
+            "name": self.name,
+            "note": self.note,
             "inputs": self.inputs,
             "created_at": self.created_at,
             "terramech_version": self.terramech_version,
@@ -402,9 +433,13 @@ class Store:
         *,
         version: str,
         job_id: str | None = None,
+        name: str | None = None,
     ) -> str:
-        """Save a result with its exact inputs and the terramech version; returns its id."""
+        """Save a result with its exact inputs and the terramech version; returns its id.
+
+        ``name`` (at most :data:`RUN_NAME_MAX` characters) defaults to :func:`run_name`."""
         rid = _new_id()
+        name = run_name(kind, inputs) if name is None else name
         with self._write() as conn:
             conn.execute(
                 runs.insert().values(
@@ -415,6 +450,7 @@ class Store:
                     created_at=_now(),
                     terramech_version=version,
                     job_id=job_id,
+                    name=name[:RUN_NAME_MAX],
                 )
             )
         return rid
@@ -429,6 +465,8 @@ class Store:
             created_at=_iso(row.created_at),
             terramech_version=row.terramech_version,
             job_id=row.job_id,
+            name=row.name,
+            note=row.note,
         )
 
     def get_run(self, rid: str) -> RunRow | None:
@@ -439,11 +477,90 @@ class Store:
 
     def list_runs(self, limit: int = 1000) -> list[RunRow]:
         """Saved runs, newest first (at most ``limit``)."""
-        with self.engine.connect() as conn:
-            rows = conn.execute(
-                sa.select(runs).order_by(runs.c.created_at.desc(), runs.c.id).limit(limit)
-            ).all()
-        return [self._run(r) for r in rows]
+        return self.search_runs(limit=limit)[0]
+
+    def search_runs(
+        self,
+        q: str | None = None,
+        *,
+        kind: str | None = None,
+        model: str | None = None,
+        limit: int = 1000,
+        offset: int = 0,
+    ) -> tuple[list[RunRow], int]:
+        """Saved runs, newest first: one page of them and how many match in all.
+
+        Parameters
+        ----------
+        q : str, optional
+            Text the run's name contains, case-insensitively (``%`` and ``_`` are plain
+            characters; on SQLite only ASCII letters fold case).
+        kind : str, optional
+            The run's kind (``curve``, ``compare``, ``ballast``, ``robot``, ``sweep``,
+            ``uncertainty``, ``simulate``).
+        model : str, optional
+            The model of its inputs: ``model`` (a curve or uncertainty run) or a sweep's
+            ``case.model`` (a registry name, ``robot`` or ``tractor``).
+        limit, offset : int
+            The page: at most ``limit`` runs after skipping ``offset`` [-].
+
+        Returns
+        -------
+        (list of RunRow, int)
+            The page and the number of runs that match (read in one transaction).
+        """
+        if limit < 0 or offset < 0:
+            raise ParameterError(f"limit and offset must be >= 0, got {limit} and {offset}")
+        where: list[Any] = []
+        if q:
+            pattern = q.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_")
+            where.append(runs.c.name.ilike(f"%{pattern}%", escape="\\"))
+        if kind:
+            where.append(runs.c.kind == kind)
+        if model:
+            where.append(
+                sa.or_(
+                    runs.c.inputs["model"].as_string() == model,
+                    runs.c.inputs[("case", "model")].as_string() == model,
+                )
+            )
+        page = (
+            sa.select(runs)
+            .where(*where)
+            .order_by(runs.c.created_at.desc(), runs.c.id)
+            .limit(limit)
+            .offset(offset)
+        )
+        count = sa.select(sa.func.count()).select_from(runs).where(*where)
+        with self.engine.connect() as conn:  # one read transaction: the page and its count
+            rows = conn.execute(page).all()
+            total = int(conn.execute(count).scalar_one())
+        return [self._run(r) for r in rows], total
+
+    def rename_run(
+        self, rid: str, name: str | None = None, note: str | None = None
+    ) -> RunRow | None:
+        """Change a saved run's name and/or note (None: unchanged; a note of ``""``
+        clears it); the run, or None if there is none."""
+        values: dict[str, Any] = {}
+        if name is not None:
+            if not name.strip() or len(name) > RUN_NAME_MAX:
+                raise ParameterError(
+                    f"name must be 1 to {RUN_NAME_MAX} characters (not only spaces), "
+                    f"got {len(name)}"
+                )
+            values["name"] = name
+        if note is not None:
+            if len(note) > RUN_NOTE_MAX:
+                raise ParameterError(
+                    f"note must be at most {RUN_NOTE_MAX} characters, got {len(note)}"
+                )
+            values["note"] = note or None
+        with self._write() as conn:
+            if values:
+                conn.execute(runs.update().where(runs.c.id == rid).values(**values))
+            row = conn.execute(sa.select(runs).where(runs.c.id == rid)).first()
+        return None if row is None else self._run(row)
 
     def delete_run(self, rid: str) -> bool:
         """Delete a saved run; False if there is none."""

@@ -35,6 +35,8 @@ runs = Table(
     Column("created_at", DateTime(timezone=True), nullable=False),
     Column("terramech_version", String(40), nullable=True),  # revision 0002
     Column("job_id", String(32), nullable=True),  # revision 0002
+    Column("name", String(200), nullable=False, default=""),  # revision 0003
+    Column("note", Text, nullable=True),  # revision 0003
 )
 
 #: Long work run by the server: status, progress, the run it produced.

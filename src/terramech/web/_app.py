@@ -29,6 +29,7 @@ from terramech.web._build import NotFound, build_tractor, measurements_from_reco
 from terramech.web._jobs import JobRunner
 from terramech.web._limits import Limits, TooMany
 from terramech.web._openapi import document_errors
+from terramech.web._runs import runs_routes
 from terramech.web._simulate import simulation_work
 from terramech.web._ui import mount_ui
 
@@ -650,22 +651,7 @@ def create_app(
         assert job is not None
         return {**job.to_dict(), "cancelled": cancelled}
 
-    @api.get("/runs", tags=["runs"], summary="Saved runs, newest first (without results)")
-    def list_runs() -> list[dict[str, Any]]:
-        return [r.to_dict(with_result=False) for r in store.list_runs()]
-
-    @api.get("/runs/{rid}", tags=["runs"], summary="A saved run: inputs, result, version")
-    def get_run(rid: str) -> dict[str, Any]:
-        run = store.get_run(rid)
-        if run is None:
-            raise NotFound(f"no saved run with id {rid!r}")
-        return run.to_dict()
-
-    @api.delete("/runs/{rid}", tags=["runs"], summary="Delete a saved run")
-    def delete_run(rid: str) -> dict[str, Any]:
-        if not store.delete_run(rid):
-            raise NotFound(f"no saved run with id {rid!r}")
-        return {"id": rid, "deleted": True}
+    runs_routes(api, store, limits)  # GET /runs (search, pages), GET/PATCH/DELETE /runs/{id}
 
     app.include_router(api)
     mount_ui(app)  # the browser pages at / (terramech.web._ui)

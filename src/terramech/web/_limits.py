@@ -42,6 +42,8 @@ class Limits:
     max_simulation_steps : int
         Most time steps of one continuum simulation job [-] (the schedule's end time over
         the time step cfl dx / c); with the particles, what bounds its length.
+    max_runs_page : int
+        Most saved runs one ``GET /api/runs`` lists [-] (its ``limit``; 422 above it).
     job_workers : int
         Worker threads running jobs [-].
     """
@@ -57,6 +59,7 @@ class Limits:
     max_calibration_evaluations: int = 2000
     max_simulation_particles: int = 50_000
     max_simulation_steps: int = 500_000
+    max_runs_page: int = 1000
     job_workers: int = 1
 
     def __post_init__(self) -> None:

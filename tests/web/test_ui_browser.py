@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from _web_helpers import free_port
+from _web_helpers import free_port, robot_case
 
 # a real Chromium and a real server: ~30-45 s a module, in the slow step of .ci/run
 pytestmark = pytest.mark.slow
@@ -369,7 +369,7 @@ def test_soil_and_tyre_entered_run_saved_and_found_after_reload(
     p.locator("body[data-ready]").wait_for(state="attached")
     row = p.locator("#runs tbody tr", has_text="flexible_on_soft").first
     row.wait_for()
-    row.locator("button").click()
+    row.locator("button", has_text="Open").click()
     p.wait_for_function(f"document.querySelector('#status').textContent.includes('{run_id}')")
     assert p.input_value("#inputs [name=model]") == "flexible_on_soft"
     assert p.locator("#data-table tbody tr").count() == 6  # slips 0 to 0.5 by 0.1
@@ -441,6 +441,132 @@ def test_robot_budget(page: Watched, server: str, tmp_path: Path, artefact_dir: 
     assert _plotted(p) == 3  # the resistance bars, available and required traction
     _shot(page, tmp_path, artefact_dir, "robot-budget")
     page.clean()
+
+
+def _post(server: str, path: str, body: dict[str, Any]) -> Any:
+    req = urllib.request.Request(
+        server + path, data=json.dumps(body).encode(), headers={"content-type": "application/json"}
+    )
+    with urllib.request.urlopen(req, timeout=30) as r:
+        return r.headers, json.loads(r.read())
+
+
+def _get(server: str, path: str) -> Any:
+    with urllib.request.urlopen(server + path, timeout=30) as r:
+        return r.headers, json.loads(r.read())
+
+
+def test_saved_runs_renamed_searched_and_paged(
+    page: Watched, server: str, tmp_path: Path, artefact_dir: Any
+) -> None:
+    """Twelve saved runs on the Results sheet: ten a page, Next and Previous with "page N of
+    M"; the newest renamed in place (an empty name refused beside the field), then found by
+    searching part of its new name in other letter case; a search that matches nothing says
+    so."""
+    p = page.page
+    ids = []
+    for load in range(12):
+        curve = {
+            "model": "bekker",
+            "soil_id": "shibly2005-dry-sand",
+            "load": 2000 + 100 * load,
+            "gear": {"kind": "rigid_wheel", "radius": 0.5, "width": 0.3},
+            "slip": [0.1, 0.2],
+        }
+        headers, _ = _post(server, "/api/curve", {**curve, "save": True})
+        ids.append(headers["x-run-id"])
+    total = int(_get(server, "/api/runs?limit=0")[0]["x-total-count"])  # other tests' runs too
+    assert total >= 12
+    pages = (total + 9) // 10
+    _open(p, server + "/results")
+    pager = p.locator("#runs-page")
+    p.wait_for_function("document.querySelector('#runs-page').textContent.startsWith('Page 1')")
+    assert pager.inner_text() == f"Page 1 of {pages} · runs 1-10 of {total}"
+    assert p.locator("#runs tbody tr").count() == 10
+    assert p.locator("#runs-prev").is_disabled() and not p.locator("#runs-next").is_disabled()
+    p.click("#runs-next")
+    p.wait_for_function("document.querySelector('#runs-page').textContent.startsWith('Page 2')")
+    assert pager.inner_text() == f"Page 2 of {pages} · runs 11-{min(20, total)} of {total}"
+    assert p.locator("#runs tbody tr").count() == min(10, total - 10)
+    p.click("#runs-prev")
+    p.wait_for_function("document.querySelector('#runs-page').textContent.startsWith('Page 1')")
+
+    newest = p.locator("#runs tbody tr").first
+    assert "curve: bekker" in newest.inner_text()
+    newest.locator("button", has_text="Rename").click()
+    name = newest.locator("input[name=name]")
+    name.fill("   ")
+    newest.locator("button", has_text="Save the name").click()
+    err = newest.locator(".err")
+    err.wait_for()
+    assert err.inner_text() == "the name must not be empty"
+    name.fill("Plot 7, wet loam after rain")
+    newest.locator("input[name=note]").fill("tyre at 1.2 bar")
+    newest.locator("button", has_text="Save the name").click()
+    p.wait_for_function("document.querySelector('#status').textContent.startsWith('Renamed')")
+    assert _get(server, f"/api/runs/{ids[-1]}")[1]["name"] == "Plot 7, wet loam after rain"
+
+    p.fill("#runs-q", "PLOT 7")
+    p.wait_for_function("document.querySelector('#runs-page').textContent.endsWith('of 1')")
+    assert pager.inner_text() == "Page 1 of 1 · runs 1-1 of 1"
+    row = p.locator("#runs tbody tr")
+    assert row.count() == 1
+    assert (
+        "Plot 7, wet loam after rain" in row.inner_text() and "tyre at 1.2 bar" in row.inner_text()
+    )
+    assert p.locator("#runs-next").is_disabled()
+    _shot(page, tmp_path, artefact_dir, "results-runs-renamed-and-searched")
+    p.set_viewport_size(TABLET)
+    assert p.evaluate("document.documentElement.scrollWidth") <= TABLET["width"]
+    _shot(page, tmp_path, artefact_dir, "results-runs-tablet")
+    p.fill("#runs-q", "no such run zzz")
+    p.locator("#runs p.hint", has_text="No saved run matches").wait_for()
+    assert pager.inner_text() == ""
+    page.clean(refused=True)
+
+
+def test_robot_sweep_job_from_the_form(
+    page: Watched, server: str, tmp_path: Path, artefact_dir: Any
+) -> None:
+    """The Jobs page's robot sweep form: the example robot case over slopes x masses; a
+    bad slope refused beside its field; the job runs and its run opens with its rows."""
+    p = page.page
+    saved = {**robot_case(), "title": "Saved rover"}
+    _, rec = _post(server, "/api/robots", saved)
+    _open(p, server + "/jobs")
+    p.select_option("#job-kind", "robot")
+    # a saved robot is offered; picking it hides the robot case's fields
+    p.select_option("#robot-pick", rec["id"])
+    assert p.locator("#robot-case-box").is_hidden()
+    p.select_option("#robot-pick", "")
+    assert p.locator("#robot-box").is_visible() and p.locator("#job-json-box").is_hidden()
+    assert p.locator("#robot-sweep-form [data-field=slope] .unit").inner_text() == "deg"
+    assert p.locator("#robot-sweep-form [data-field=speed] .unit").inner_text() == "m/s"
+    assert p.locator("#robot-case-box").is_visible()  # no saved robot picked: the fields
+    p.fill("#robot-sweep-form [name=slope]", "0:20:abc")
+    p.click("#start-job")
+    p.locator("#form-error").wait_for()
+    assert "slope" in p.locator("#form-error").inner_text()
+    p.fill("#robot-sweep-form [name=slope]", "0:20:10")
+    p.fill("#robot-sweep-form [name=mass]", "20, 30")
+    p.fill("#robot-sweep-form [name=title]", "Rover on slopes")
+    p.click("#start-job")
+    p.wait_for_function("document.querySelector('#status').textContent.startsWith('Started job')")
+    job = _status(page).split("Started job ")[1].rstrip(".")
+    done = p.locator(f"#jobs tbody tr[data-id='{job}'][data-status='done']")
+    done.wait_for(timeout=60_000)
+    done.locator("button", has_text="Open the run").click()
+    p.locator("#run-summary tbody tr").first.wait_for()
+    assert "6 operating points" in p.locator("#run-summary").inner_text()  # 3 slopes x 2 masses
+    text = p.locator("#run-summary").inner_text()
+    assert "motor power" in text and "margin" in text
+    run_id = p.locator("#run-title").inner_text().split()[1].rstrip(":")
+    run = _get(server, f"/api/runs/{run_id}")[1]
+    assert run["name"] == "sweep: Rover on slopes"
+    assert run["inputs"]["case"]["slope"] == "0:20:10" and run["inputs"]["case"]["mass"] == [20, 30]
+    assert run["result"]["columns"]["slope [deg]"] == [0.0, 10.0, 20.0, 0.0, 10.0, 20.0]
+    _shot(page, tmp_path, artefact_dir, "jobs-robot-sweep")
+    page.clean(refused=True)
 
 
 def test_token_asked_once_and_sent(browser: Any, tmp_path: Path) -> None:

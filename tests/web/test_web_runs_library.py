@@ -59,6 +59,9 @@ def test_run_name_defaults() -> None:
     assert run_name("sweep", {"case": {"title": "Two wheels", "model": "bekker"}}) == (
         "sweep: Two wheels"
     )
+    robot_sweep = {"case": {"model": "robot", "robot": {"title": "rover"}}}
+    assert run_name("sweep", robot_sweep) == "sweep: rover"
+    assert run_name("sweep", {"case": {"model": "robot", "robot": "3f2a"}}) == "sweep: robot"
     assert run_name("ballast", {"tractor_id": "mf5290-bias"}) == "ballast: mf5290-bias"
     assert run_name("simulate", {"material": "norfolk-sandy-loam"}) == (
         "simulate: norfolk-sandy-loam"

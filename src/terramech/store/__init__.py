@@ -97,9 +97,11 @@ def run_name(kind: str, inputs: Mapping[str, Any]) -> str:
     robot's title, the tractor, the material), e.g. ``"curve: wong_reece"``."""
     case = inputs.get("case") if isinstance(inputs.get("case"), Mapping) else {}
     robot = inputs.get("robot") if isinstance(inputs.get("robot"), Mapping) else {}
+    case_robot = (case or {}).get("robot")
     what: Any = (
         inputs.get("model")
         or (case or {}).get("title")
+        or (case_robot.get("title") if isinstance(case_robot, Mapping) else None)
         or (case or {}).get("model")
         or (robot or {}).get("title")
         or inputs.get("robot_id")

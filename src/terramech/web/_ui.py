@@ -60,6 +60,18 @@ def _robot_example() -> str:
     return json.dumps(tomllib.loads(schema._ROBOT_EXAMPLE), indent=2)
 
 
+def _robot_sweep_fields() -> list[dict[str, str]]:
+    """The axes of a robot sweep (``terramech.schema.ROBOT_SWEEP``) for the Jobs page's
+    form: name, unit ("-" for a ratio) and meaning."""
+    from terramech import schema
+
+    return [
+        {"name": f.name, "unit": f.shown_unit or f.unit or "-", "description": f.description}
+        for f in schema.ROBOT_SWEEP.fields
+        if f.kind == "axis"
+    ]
+
+
 def _plotly_js() -> Path:
     try:
         import plotly
@@ -88,8 +100,10 @@ def ui_router() -> APIRouter:
             "page": name,
             "plots": name in _PLOT_PAGES,
         }
-        if name == "robot":
+        if name in ("robot", "jobs"):
             context["robot_example"] = _robot_example()
+        if name == "jobs":
+            context["robot_sweep_fields"] = _robot_sweep_fields()
 
         def show(request: Request) -> HTMLResponse:
             limits = getattr(request.app.state, "limits", None)  # the Jobs page says them

@@ -444,17 +444,61 @@ function initResults() {
   $("#save-run").addEventListener("click", (ev) => busy(ev.target, () => rerun(true)));
   $("#download-csv").addEventListener("click", () => { const t = resultTable(result); if (t) download("terramech-result.csv", toCSV(t.data, t.units), "text/csv"); });
   $("#download-json").addEventListener("click", () => { if (result) download("terramech-result.json", JSON.stringify(result, null, 2), "application/json"); });
+  /* the saved runs: searched by name, filtered by kind, PAGE at a time, renamed in place */
+  const PAGE = 10;
+  let offset = 0, searchTimer = null;
+  const q = $("#runs-q"), kindSel = $("#runs-kind");
+  q.addEventListener("input", () => { clearTimeout(searchTimer); searchTimer = setTimeout(() => { offset = 0; listRuns(); }, 300); });
+  q.addEventListener("keydown", (ev) => { if (ev.key === "Enter") { ev.preventDefault(); clearTimeout(searchTimer); offset = 0; listRuns(); } });
+  kindSel.addEventListener("change", () => { offset = 0; listRuns(); });
+  $("#runs-prev").addEventListener("click", () => { offset = Math.max(0, offset - PAGE); listRuns(); });
+  $("#runs-next").addEventListener("click", () => { offset += PAGE; listRuns(); });
   async function listRuns() {
-    const r = await api("GET", "/api/runs");
+    const params = new URLSearchParams({ limit: String(PAGE), offset: String(offset) });
+    if (q.value.trim()) params.set("q", q.value.trim());
+    if (kindSel.value) params.set("kind", kindSel.value);
+    const r = await api("GET", `/api/runs?${params}`);
     const w = $("#runs"); w.innerHTML = "";
     if (!r.ok) { showErrors(r); return; }
-    if (!r.data.length) { w.append(el("p", { class: "hint", text: "No saved runs yet (tick 'Save as a run' on the Curve sheet, or 'Save as a run' above)." })); return; }
-    w.append(table(r.data, [["created_at", "saved"], ["kind", "kind"], ["model", "model"], ["open", ""]], {
-      text: ["created_at", "kind", "model"],
-      cell: (run, k) => (k === "open" ? el("td", {}, el("button", { type: "button", class: "secondary", text: "Open", onclick: () => openRun(run.id) }))
-        : k === "model" ? el("td", { class: "text", text: (run.inputs && (run.inputs.model || run.inputs.models)) || "" })
+    const total = Number(r.headers.get("X-Total-Count") || r.data.length);
+    if (!r.data.length && total && offset) { offset = Math.max(0, (Math.ceil(total / PAGE) - 1) * PAGE); return listRuns(); }  // the last page emptied
+    const pages = Math.max(1, Math.ceil(total / PAGE)), pageNo = Math.floor(offset / PAGE) + 1;
+    $("#runs-prev").disabled = offset === 0;
+    $("#runs-next").disabled = offset + PAGE >= total;
+    $("#runs-page").textContent = total ? `Page ${pageNo} of ${pages} · runs ${offset + 1}-${offset + r.data.length} of ${total}` : "";
+    if (!r.data.length) {
+      w.append(el("p", { class: "hint", text: q.value.trim() || kindSel.value ? "No saved run matches this search." : "No saved runs yet (tick 'Save as a run' on the Curve sheet, or 'Save as a run' above)." }));
+      return;
+    }
+    w.append(table(r.data, [["name", "name"], ["created_at", "saved (UTC)"], ["kind", "kind"], ["model", "model"], ["open", ""]], {
+      text: ["name", "created_at", "kind", "model"],
+      cell: (run, k) => (k === "open" ? el("td", { class: "text" },
+          el("button", { type: "button", class: "secondary", text: "Open", "data-act": "open", onclick: () => openRun(run.id) }), " ",
+          el("button", { type: "button", class: "secondary", text: "Rename", "data-act": "rename", onclick: (ev) => renameRun(run, ev.target.closest("tr")) }))
+        : k === "name" ? el("td", { class: "text run-name" }, el("b", { text: run.name || "(no name)" }), run.note ? el("span", { class: "desc", text: run.note }) : null)
+        : k === "model" ? el("td", { class: "text", text: (run.inputs && (run.inputs.model || run.inputs.models || (run.inputs.case && run.inputs.case.model))) || "" })
         : k === "created_at" ? el("td", { class: "text", text: run.created_at.slice(0, 19).replace("T", " ") }) : null),
     }));
+  }
+  function renameRun(run, tr) {
+    const td = $(".run-name", tr);
+    const name = el("input", { name: "name", value: run.name || "", maxlength: "200", autocomplete: "off", "aria-label": "new name of the run" });
+    const note = el("input", { name: "note", value: run.note || "", maxlength: "10000", autocomplete: "off", placeholder: "note (optional)", "aria-label": "note on the run" });
+    const err = el("span", { class: "err" });
+    const save = async () => {
+      const r = await api("PATCH", `/api/runs/${run.id}`, { name: name.value, note: note.value });
+      if (!r.ok) {
+        const e = (r.data.errors || [])[0];
+        err.textContent = e ? e.message.replace(/^name = '\s*'.*/, "the name must not be empty") : r.data.detail;
+        name.classList.add("invalid"); name.focus(); return;
+      }
+      status(`Renamed the run to “${r.data.name}”.`); listRuns();
+    };
+    for (const input of [name, note]) input.addEventListener("keydown", (ev) => { if (ev.key === "Enter") { ev.preventDefault(); save(); } else if (ev.key === "Escape") listRuns(); });
+    td.replaceChildren(el("span", { class: "rename" }, name, note,
+      el("span", { class: "row" }, el("button", { type: "button", text: "Save the name", "data-act": "save-name", onclick: (ev) => busy(ev.target, save) }),
+        el("button", { type: "button", class: "secondary", text: "Cancel", onclick: () => listRuns() })), err));
+    name.focus(); name.select();
   }
   async function openRun(id) {
     const r = await api("GET", `/api/runs/${id}`);
@@ -902,13 +946,45 @@ function simBody(form) {
   }
   return body;
 }
+/* the robot sweep form: a saved robot or a robot case's fields, catalogue terrains, and the
+   operating axes (one value, a list "0, 10, 20" or a range "0:20:5" in the unit shown) */
+const ROBOT_SWEEP_EXAMPLE = { slope: "0:20:5", mass: "20, 30" };
+async function robotSweepForm(form) {
+  const pick = $("#robot-pick", form);
+  await fillPicker(pick, [["My robots", await mine("robots")], ["Enter one", [["", "the robot case below"]]]]);
+  pick.value = "";
+  const showCase = () => { $("#robot-case-box").hidden = pick.value !== ""; };
+  pick.addEventListener("change", showCase); showCase();
+  await fillPicker($("#robot-terrain", form), [["Soils (catalogue)", await cat("soils")], ["Rigid surfaces (catalogue)", await cat("surfaces")]]);
+  $("#robot-terrain", form).value = "";
+  fillForm(form, { robot: "", ...ROBOT_SWEEP_EXAMPLE });
+}
+function robotSweepBody(form) {
+  const c = { model: "robot" };
+  const pick = $("#robot-pick", form).value;
+  if (pick) c.robot = pick;
+  else {
+    try { c.robot = JSON.parse($("#robot-case").value); } catch (e) { throw { field: "robot_case", message: `the robot case is not valid JSON (${e.message})` }; }
+  }
+  const title = $("[name=title]", form).value.trim();
+  if (title) c.title = title;
+  const terrains = $$("#robot-terrain option", form).filter((o) => o.selected).map((o) => o.value);
+  if (terrains.length) c.terrain = terrains;
+  for (const input of $$(".in input", form)) {
+    const t = input.value.trim();
+    if (!t) continue;
+    c[input.name] = t.includes(":") ? t : t.includes(",") ? t.split(",").map(parseValue).filter((v) => v !== undefined) : parseValue(t);
+  }
+  return { kind: "sweep", case: c };
+}
 async function initJobs() {
-  const kind = $("#job-kind"), box = $("#job-json"), sform = $("#sim-form");
+  const kind = $("#job-kind"), box = $("#job-json"), sform = $("#sim-form"), rform = $("#robot-sweep-form");
   await simForm(sform);
+  await robotSweepForm(rform);
   const fill = () => {
-    const sim = kind.value === "simulate";
-    $("#sim-box").hidden = !sim; $("#job-json-box").hidden = sim;
-    if (!sim) box.value = JSON.stringify(JOB_EXAMPLES[kind.value], null, 2);
+    const sim = kind.value === "simulate", rob = kind.value === "robot";
+    $("#sim-box").hidden = !sim; $("#robot-box").hidden = !rob; $("#job-json-box").hidden = sim || rob;
+    if (!sim && !rob) box.value = JSON.stringify(JOB_EXAMPLES[kind.value], null, 2);
   };
   kind.addEventListener("change", fill); fill();
   let timer = null, run = null;
@@ -976,10 +1052,11 @@ async function initJobs() {
   $("#start-job").addEventListener("click", (ev) => busy(ev.target, async () => {
     let body;
     if (kind.value === "simulate") { try { body = simBody(sform); } catch (e) { localError(e); return; } }
+    else if (kind.value === "robot") { try { body = robotSweepBody(rform); } catch (e) { localError(e); return; } }
     else { try { body = JSON.parse(box.value); } catch (e) { localError({ field: "job", message: `the job is not valid JSON (${e.message})` }); return; } }
     const r = await api("POST", "/api/jobs", body);
     if (!r.ok) {
-      showErrors(r, kind.value === "simulate" ? sform : document);
+      showErrors(r, kind.value === "simulate" ? sform : kind.value === "robot" ? $("#robot-box") : document);
       // the library's words name the field: "radius must be > 0 m", "bed: the bed (0.2 m) is too short"
       const first = String((r.data && r.data.detail) || "").split(/[\s:=]/)[0];
       const box2 = kind.value === "simulate" && (first === "bed" ? $("[data-field=bed_length]", sform) : $(`[data-field="${CSS.escape(first)}"]`, sform));
@@ -1305,10 +1382,10 @@ async function initRobot() {
     if (rid) listRuns();
   }));
   async function listRuns() {
-    const r = await api("GET", "/api/runs");
+    const r = await api("GET", "/api/runs?kind=robot");
     const w = $("#runs"); w.innerHTML = "";
     if (!r.ok) { showErrors(r); return; }
-    const runs = r.data.filter((x) => x.kind === "robot");
+    const runs = r.data;
     if (!runs.length) { w.append(el("p", { class: "hint", text: "No saved robot runs yet (tick 'Save as a run' and compute)." })); return; }
     w.append(table(runs, [["created_at", "saved"], ["title", "robot"], ["open", ""]], {
       text: ["created_at", "title"],
@@ -1391,10 +1468,10 @@ async function initBallast() {
     if (rid) listRuns();
   }));
   async function listRuns() {
-    const r = await api("GET", "/api/runs");
+    const r = await api("GET", "/api/runs?kind=ballast");
     const w = $("#runs"); w.innerHTML = "";
     if (!r.ok) { showErrors(r); return; }
-    const runs = r.data.filter((x) => x.kind === "ballast");
+    const runs = r.data;
     if (!runs.length) { w.append(el("p", { class: "hint", text: "No saved ballast runs yet (tick 'Save as a run' and advise)." })); return; }
     w.append(table(runs, [["created_at", "saved"], ["tractor", "tractor"], ["drawbar", "drawbar force"], ["open", ""]], {
       text: ["created_at", "tractor", "drawbar"],

@@ -1,9 +1,9 @@
 """The work units of the slow step (``pytest -m slow -n 2 --dist loadgroup`` in ``.ci/run``).
 
-``--dist loadfile`` kept each file on one worker, so test_seed_case.py (about two thirds of
-the slow step's CPU time: its plane-strain and raw runs at dx 10 mm, 0.15 m/s) ran on one
-worker while the other ran out of work. Under ``--dist loadgroup`` every test gets an
-``xdist_group`` here (:func:`assign`, called from ``tests/conftest.py``):
+``--dist loadfile`` kept each file on one worker, so test_seed_case.py (then about two thirds
+of the slow step's CPU time: its plane-strain and raw runs at dx 10 mm, 0.15 m/s, since moved
+to 0.6 m/s) ran on one worker while the other ran out of work. Under ``--dist loadgroup``
+every test gets an ``xdist_group`` here (:func:`assign`, called from ``tests/conftest.py``):
 
 - by default its file, as ``loadfile`` did (its module-scoped fixtures and module-level
   caches run once);
@@ -32,11 +32,17 @@ INDEPENDENT = frozenset({"tests/test_slow.py", "tests/test_invariants.py"})
 #: file -> [(group, pattern on the test's name, parameters included)]: the first match wins;
 #: a test matching none stays in the file's group.
 SPLITS: dict[str, list[tuple[str, re.Pattern[str]]]] = {
-    # _run_cached(dx, speed, beta_policy, walls): the calibrated policy's runs (0.6 m/s,
-    # sticky walls, and its 0.15 m/s rate pair; other loads and slip compare with them) are
-    # used by no other test; the plane-strain and raw runs stay together (the contrast test
-    # uses both at dx 40 mm)
-    "tests/continuum/test_seed_case.py": [("seed-calibrated", re.compile(r"calibrated"))],
+    # _run_cached(dx, speed, beta_policy, walls): three families of runs, each used by the
+    # tests of its group only: the calibrated policy's (0.6 m/s, sticky walls, and its
+    # 0.15 m/s rate pair; other loads and slip compare with them), the raw policy's (its grid
+    # series at 0.6 m/s and its rate pair at dx 40 mm) and the plane-strain policy's (the
+    # rest). The raw-against-plane-strain contrast test goes with the raw group and repeats
+    # the plane-strain dx 40 mm, 0.15 m/s run there (about 20 CPU-s) so that the two dx 10 mm
+    # series run on different workers
+    "tests/continuum/test_seed_case.py": [
+        ("seed-calibrated", re.compile(r"calibrated")),
+        ("seed-raw", re.compile(r"raw")),
+    ],
     # _cap_steady(dx, **change): each test compares runs of one grid; the dx 10 mm ones
     # (four runs, about 2.5 minutes each on two threads) apart from dx 20 / 40 mm and the
     # by_slope fixture; the 3D run at dx 40 mm on its own

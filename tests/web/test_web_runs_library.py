@@ -196,6 +196,29 @@ def test_list_bad_parameters_are_422(
         assert err["allowed"] == allowed
 
 
+def test_list_unknown_or_repeated_parameter_is_422(lib: Any) -> None:
+    # a misspelt filter must not list every run as if it matched
+    r = lib.get("/api/runs", params={"name": "plot"})
+    assert r.status_code == 422
+    assert r.json()["detail"].startswith("unknown query parameter 'name'")
+    assert "allowed: kind, limit, model, offset, q" in r.json()["detail"]
+    r = lib.get("/api/runs?q=a&q=b")
+    assert r.status_code == 422 and r.json()["detail"] == "q is given 2 times; give it once"
+
+
+def test_every_kind_saved_is_a_kind_listed() -> None:
+    import typing
+
+    from terramech.web._api import JobRequest
+    from terramech.web._runs import RUN_KINDS
+
+    job_kinds = {
+        typing.get_args(m.model_fields["kind"].annotation)[0]
+        for m in typing.get_args(typing.get_args(JobRequest)[0])
+    }
+    assert job_kinds | {"curve", "compare", "ballast", "robot"} == set(RUN_KINDS)
+
+
 def test_list_nul_in_query_is_422(lib: Any) -> None:
     r = lib.get("/api/runs", params={"q": "a\x00"})
     assert r.status_code == 422 and "q must not contain a NUL" in r.json()["detail"]

@@ -6,9 +6,10 @@ annotations.)
 
 from typing import Annotated, Any, Literal, get_args
 
-from fastapi import APIRouter, Body, Query, Response
+from fastapi import APIRouter, Body, Query, Request, Response
 from pydantic import BaseModel, ConfigDict, Field, StringConstraints, model_validator
 
+from terramech._validation import reject_unknown
 from terramech.errors import ParameterError
 from terramech.store import RUN_NAME_MAX, RUN_NOTE_MAX, Store
 from terramech.web._build import NotFound
@@ -19,6 +20,8 @@ __all__ = ["RUN_KINDS", "RunPatch", "runs_routes"]
 #: The kinds of saved run: what saved it (a route with ``save: true``, or a job).
 RunKind = Literal["curve", "compare", "ballast", "robot", "sweep", "uncertainty", "simulate"]
 RUN_KINDS: tuple[str, ...] = get_args(RunKind)
+#: The query parameters of ``GET /api/runs``.
+LIST_PARAMETERS = ("q", "kind", "model", "limit", "offset")
 #: The default page of ``GET /api/runs`` [runs].
 DEFAULT_PAGE = 100
 #: The largest offset of ``GET /api/runs`` [runs] (the databases' integers end at 2^63).
@@ -77,6 +80,7 @@ def runs_routes(router: APIRouter, store: Store, limits: Limits) -> None:
         responses={200: {"description": "one page of runs", "headers": _TOTAL}},
     )
     def list_runs(
+        request: Request,
         response: Response,
         q: str | None = Query(
             None,
@@ -108,6 +112,14 @@ def runs_routes(router: APIRouter, store: Store, limits: Limits) -> None:
         """The runs matching every filter given, newest first; the ``X-Total-Count``
         header says how many match in all (pages: ``offset`` = 0, ``limit``, 2 ``limit``,
         ...)."""
+        # a misspelt filter (?name=plot) would list every run as if it matched
+        given = request.query_params
+        reject_unknown("query parameter", given.keys(), LIST_PARAMETERS)
+        for key in LIST_PARAMETERS:
+            if len(given.getlist(key)) > 1:
+                raise ParameterError(
+                    f"{key} is given {len(given.getlist(key))} times; give it once"
+                )
         _no_nul(q, "q")
         _no_nul(model, "model")
         rows, total = store.search_runs(q, kind=kind, model=model, limit=limit, offset=offset)

@@ -222,5 +222,14 @@ def test_postgresql_store_and_api(postgres_url: str) -> None:
         r = c.post("/api/curve", json={**body, "save": True})
         assert r.status_code == 200, r.text
         assert c.get(f"/api/runs/{r.headers['x-run-id']}").json()["result"] == r.json()
+        # the saved-runs library on PostgreSQL: the JSON filters, ILIKE, the rename
+        rid_run = r.headers["x-run-id"]
+        sweep = store.add_run("sweep", {"case": {"model": "robot"}}, {}, version="t")
+        assert c.patch(f"/api/runs/{rid_run}", json={"name": "PG Plot_1"}).status_code == 200
+        assert [x["id"] for x in c.get("/api/runs", params={"q": "pg plot_"}).json()] == [rid_run]
+        assert c.get("/api/runs", params={"q": "pg plotx"}).json() == []
+        assert [x["id"] for x in c.get("/api/runs", params={"model": "bekker"}).json()] == [rid_run]
+        assert [x["id"] for x in c.get("/api/runs", params={"model": "robot"}).json()] == [sweep]
+        assert c.get("/api/runs", params={"limit": 1}).headers["x-total-count"] == "2"
     store.delete("soils", rid)
     store.close()

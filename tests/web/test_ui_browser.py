@@ -565,6 +565,10 @@ def test_robot_sweep_job_from_the_form(
     assert run["name"] == "sweep: Rover on slopes"
     assert run["inputs"]["case"]["slope"] == "0:20:10" and run["inputs"]["case"]["mass"] == [20, 30]
     assert run["result"]["columns"]["slope [deg]"] == [0.0, 10.0, 20.0, 0.0, 10.0, 20.0]
+    # plotted: margin and motor power against slope, a line per mass
+    assert _plotted(p) == 4
+    names = p.evaluate("document.querySelector('#plot').data.map((t) => t.name)")
+    assert names[:2] == ["mass 20 kg", "mass 30 kg"]
     _shot(page, tmp_path, artefact_dir, "jobs-robot-sweep")
     page.clean(refused=True)
 

@@ -977,6 +977,46 @@ function robotSweepBody(form) {
   }
   return { kind: "sweep", case: c };
 }
+/* a robot sweep's run: the traction margin and the motor power against the first axis the
+   sweep varied, a line per value of the others */
+const ROBOT_AXES = ["slope", "speed", "mass", "acceleration", "gravity", "air_density", "max_slip", "internal_resistance", "step_friction"];
+function plotRobotSweep(run, div) {
+  const c = run.inputs.case || {}, cols = run.result.columns || {};
+  const col = (a) => Object.keys(cols).find((k) => k === a || k.startsWith(a + " ["));
+  const varies = (v) => (Array.isArray(v) && v.length > 1) || (typeof v === "string" && v.includes(":"));
+  const varied = ROBOT_AXES.filter((a) => varies(c[a])).map(col).filter(Boolean);
+  if (Array.isArray(c.terrain) && c.terrain.length > 1) varied.push("terrain");
+  const ys = ["margin [N]", "motor_power [W]"].filter((k) => cols[k]);
+  if (!varied.length || !ys.length || varied[0] === "terrain") { Plotly.purge(div); return; }
+  const x = varied[0], by = varied.slice(1);
+  const nice = (k) => k.split(" [")[0].replace(/_/g, " ");
+  const groups = new Map();
+  cols[x].forEach((_, i) => {
+    const key = by.map((k) => `${nice(k)} ${fmt(cols[k][i])}${unitOf(k) ? " " + unitOf(k) : ""}`).join(", ");
+    if (!groups.has(key)) groups.set(key, []);
+    groups.get(key).push(i);
+  });
+  const traces = [];
+  ys.forEach((y, j) => {
+    const a = j === 0 ? "" : String(j + 1);
+    [...groups].forEach(([key, idx], g) => traces.push({
+      x: idx.map((i) => cols[x][i]), y: idx.map((i) => cols[y][i]), mode: "lines+markers", name: key || nice(y),
+      xaxis: "x" + a, yaxis: "y" + a, legendgroup: key, showlegend: j === 0 && !!key,
+      line: { width: 2, color: PALETTE[g % PALETTE.length] }, marker: { size: 6, color: PALETTE[g % PALETTE.length] },
+      hovertemplate: `${nice(x)} %{x} ${unitOf(x)}<br>${nice(y)} %{y:.4g} ${unitOf(y)}<extra>${key}</extra>`,
+    }));
+  });
+  const layout = { title: { text: `${c.title || "Robot sweep"}: traction margin and motor power against ${nice(x)}`, font: { size: 16 } },
+    height: 640, margin: { l: 80, r: 20, t: 90, b: 60 }, legend: { orientation: "h", x: 0, y: 1.0, yanchor: "bottom" },
+    grid: { rows: ys.length, columns: 1, pattern: "independent", roworder: "top to bottom" },
+    shapes: [{ type: "line", xref: "x domain", yref: "y", x0: 0, x1: 1, y0: 0, y1: 0, line: { color: "#b3261e", dash: "dash", width: 1.5 } }] };
+  ys.forEach((y, j) => {
+    const a = j === 0 ? "" : String(j + 1);
+    layout["yaxis" + a] = { title: { text: y === "margin [N]" ? "traction margin [N] (> 0: it moves)" : `${nice(y)} [${unitOf(y)}]` } };
+    layout["xaxis" + a] = { title: { text: j === ys.length - 1 ? `${nice(x)} [${unitOf(x)}]` : "" }, matches: j ? "x" : undefined };
+  });
+  Plotly.react(div, traces, layout, { responsive: true, displaylogo: false });
+}
 async function initJobs() {
   const kind = $("#job-kind"), box = $("#job-json"), sform = $("#sim-form"), rform = $("#robot-sweep-form");
   await simForm(sform);
@@ -1045,7 +1085,7 @@ async function initJobs() {
       const rows = []; for (let i = 0; i < Math.min(n, 50); i++) { const r0 = {}; keys.forEach((k) => (r0[k] = cols[k][i])); rows.push(r0); }
       w.classList.add("tall");
       w.append(table(rows, keys.map((k) => [k, k.replace(/_/g, " ")])));
-      Plotly.purge(div);
+      if (run.inputs.case && run.inputs.case.model === "robot") plotRobotSweep(run, div); else Plotly.purge(div);
     }
     status(`Opened run ${id}.`);
   }

@@ -280,3 +280,17 @@ def test_downgrade_to_0002_and_up_again(db_url: str, tmp_path: Path) -> None:
     run = store.get_run(rid)
     assert run is not None and run.result == [2] and run.name == "curve"  # named by kind
     store.close()
+
+
+def test_the_migrations_build_the_tables_the_queries_describe(db_url: str) -> None:
+    """terramech.store._tables (what the queries use) and the Alembic migrations (what a
+    database holds) describe the same schema: Alembic's autogenerate finds nothing to do."""
+    from alembic.autogenerate import compare_metadata
+    from alembic.runtime.migration import MigrationContext
+
+    from terramech.store import metadata
+
+    store = Store(db_url)
+    with store.engine.connect() as conn:
+        assert compare_metadata(MigrationContext.configure(conn), metadata) == []
+    store.close()

@@ -570,6 +570,10 @@ def test_robot_sweep_job_from_the_form(
     names = p.evaluate("document.querySelector('#plot').data.map((t) => t.name)")
     assert names[:2] == ["mass 20 kg", "mass 30 kg"]
     _shot(page, tmp_path, artefact_dir, "jobs-robot-sweep")
+    p.set_viewport_size(TABLET)  # on a tablet: nothing wider than the screen, once the plot
+    # has followed the window (Plotly's responsive resize waits a moment)
+    p.wait_for_function(f"document.documentElement.scrollWidth <= {TABLET['width']}", timeout=5000)
+    _shot(page, tmp_path, artefact_dir, "jobs-robot-sweep-tablet")
     page.clean(refused=True)
 
 

@@ -93,7 +93,7 @@ def serve_command(
             help="Change a limit (repeatable): max_body_bytes, max_slip_points, "
             "max_curve_points, max_models, max_sweep_points, max_samples, "
             "max_measurement_rows, max_jobs_per_client, max_calibration_evaluations, "
-            "max_simulation_particles, max_simulation_steps, job_workers.",
+            "max_simulation_particles, max_simulation_steps, max_runs_page, job_workers.",
         ),
     ] = None,
 ) -> None:

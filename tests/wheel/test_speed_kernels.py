@@ -51,7 +51,7 @@ def twenty_nodes(monkeypatch):
     """The compiled solver with the numpy path's 20 nodes on every panel (node rule off),
     for comparisons with the numpy path at its own tolerance."""
     nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
-    monkeypatch.setattr(nb, "NODE_SETS", ())
+    monkeypatch.setattr(nb, "NODE_RULE", False)
     return nb
 
 
@@ -284,20 +284,48 @@ def test_node_rule_agrees_with_tight_quadrature(monkeypatch, case):
 def test_node_rule_takes_fewer_nodes_only_where_the_layer_is_wide():
     nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
     phi, jac = nb._smoothstep_rule(20)
-    _, _, rule, pow_err = nb.node_tables(phi, jac)
-    assert list(rule[:, 0]) == [12, 16, 20]
-    # thresholds increase with the node count; the last set takes everything
-    assert 0.0 < rule[0, 1] < rule[1, 1] < rule[2, 1] == np.inf
-    # the model error: 1 - exp(-rho x) on the mapped rule against its exact integral, by
-    # hand for 12 nodes at its threshold and at 10x it
-    x, w = nb._smoothstep_rule(12)
+    tab_phi, tab_jac, rule, pow_err = nb.node_tables(phi, jac)
+    # rows: the end panels' sets, the inner panels' rule, the full (numpy) rule
+    assert list(rule[:, 0]) == [*nb.END_SETS, nb.INNER_NODES, 20]
+    ends = len(nb.END_SETS)
+    # thresholds increase with the node count; the last end set, the inner and the full
+    # rule take everything
+    assert np.all(np.diff(rule[:ends, 1]) > 0.0) and rule[0, 1] > 0.0
+    assert np.all(rule[ends - 1 :, 1] == np.inf)
+    # the model error: 1 - exp(-rho x) on the end rule (x = t^4) against its exact
+    # integral 1 - (1 - e^-rho) / rho, by hand for the first set at its threshold and at
+    # 10x it
+    t, w = gauss_legendre_unit(nb.END_SETS[0])
+    x, wx = t**4, 4.0 * t**3 * w
+    np.testing.assert_allclose(tab_phi[0, : t.size], x, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(tab_jac[0, : t.size], wx, rtol=0, atol=1e-15)
     for rho, ok in ((rule[0, 1], True), (10.0 * rule[0, 1], False)):
         exact = 1.0 - (1.0 - math.exp(-rho)) / rho
-        err = abs(np.sum(w * -np.expm1(-rho * x)) - exact) / exact
+        err = abs(np.sum(wx * -np.expm1(-rho * x)) - exact) / exact
         assert bool(err <= nb.NODE_TOL) is ok
-    # x^n: exact for n = 1 on every set; n = 0.2 (a sharp end) needs more than 12 nodes
+    # the inner rule is plain Gauss-Legendre; the layer one panel behind, integrated by
+    # hand: 1 - e^-rho (1 - e^-rho) / rho, within the tolerance at any rho
+    t, w = gauss_legendre_unit(nb.INNER_NODES)
+    np.testing.assert_allclose(tab_phi[ends, : t.size], t, rtol=0, atol=1e-15)
+    for rho in (0.01, 1.0, 10.0, 100.0, 1e3):
+        exact = 1.0 - math.exp(-rho) * (1.0 - math.exp(-rho)) / rho
+        assert abs(np.sum(w * -np.expm1(-rho * (1.0 + t))) - exact) / exact <= nb.NODE_TOL
+    # x^n: x = t^4 makes it t^(4n + 3), a polynomial for n = 1 (exact on every set) and
+    # smooth enough for every set at the sharp end n = 0.2, where the same nodes without
+    # the map (plain Gauss-Legendre, exact integral 1 / (n + 1)) leave 1e-4
     assert np.all(pow_err(1.0) < 1e-13)
-    assert pow_err(0.2)[0] > nb.NODE_TOL >= pow_err(0.2)[-1]
+    assert np.all(pow_err(0.2) <= nb.NODE_TOL)
+    t, w = gauss_legendre_unit(nb.END_SETS[0])
+    assert abs(np.sum(w * t**0.2) * 1.2 - 1.0) > 1e-4
+    # the rule off: every row is the given rule
+    monkey = pytest.MonkeyPatch()
+    monkey.setattr(nb, "NODE_RULE", False)
+    try:
+        tab_phi, _, rule, _ = nb.node_tables(phi, jac)
+        assert list(rule[:, 0]) == [20, 20, 20]
+        np.testing.assert_array_equal(tab_phi, np.tile(phi, (3, 1)))
+    finally:
+        monkey.undo()
 
 
 @pytest.mark.slow  # compiles (seconds)

@@ -49,12 +49,11 @@ __all__ = ["arc_sums", "finish", "solve", "solve_all"]
 
 
 @numba.njit(cache=True, nogil=True)
-def _reversal(th1: float, end: float, a: float) -> float:
-    """delta where j first changes sign before ``end``, or -1.0 (see _Arc.shear_reversal)."""
-    c1 = math.cos(th1)
+def _reversal(th1: float, end: float, a: float, c1: float, s1: float) -> float:
+    """delta where j first changes sign before ``end``, or -1.0 (see _Arc.shear_reversal);
+    ``c1``, ``s1``: cos and sin of ``th1``."""
     if not (a < 1.0 and a > c1):
         return -1.0
-    s1 = math.sin(th1)
     acos_a = math.acos(a)
     lo = th1 - acos_a
     hi = min(end, th1 + acos_a)
@@ -113,7 +112,9 @@ def arc_sums(
         d_m = th1 - theta_m
         d_end = th1 - theta2
         r_m = d_end - d_m
-        d_rev = _reversal(th1, d_end, fac_a[p])
+        s1 = math.sin(th1)
+        c1 = math.cos(th1)
+        d_rev = _reversal(th1, d_end, fac_a[p], c1, s1)
         if d_rev < 0.0:
             frac = 0.5
         elif d_rev < d_m:
@@ -121,8 +122,6 @@ def arc_sums(
         else:
             frac = (d_end - d_rev) / (r_m if r_m > 0.0 else 1.0)
         frac = min(max(frac, 0.0), 1.0)
-        s1 = math.sin(th1)
-        c1 = math.cos(th1)
         scale = stress_scale[p]
         power = n[p]
         r_a = radius * fac_a[p]
@@ -221,7 +220,7 @@ def _sin_half(x: float) -> float:
 @numba.njit(inline="always")
 def _pow2(k: int) -> float:
     """2^k for integer -1022 <= k <= 1023, from its bits (no call, no table)."""
-    return np.int64((k + 1023) << 52).view(np.float64)
+    return np.int64((np.int64(k) + 1023) << 52).view(np.float64)
 
 
 @numba.njit(inline="always")
@@ -249,8 +248,11 @@ def _expm1_neg(y: float) -> float:
     2^-k (exp(r) - 1) + (2^-k - 1); y < -40 is taken as -40 (exp(-40) = 4e-18 is below
     the last place of 1)."""
     y = max(y, -40.0)
-    k = int(-y * _INV_LN2 + 0.5)
-    r = (y + k * _LN2_HI) + k * _LN2_LO
+    # k in 32 bits: AVX2 converts 32-bit integers to and from doubles in vector registers,
+    # 64-bit ones only lane by lane (which took about a tenth of the node loop)
+    k = np.int32(-y * _INV_LN2 + 0.5)
+    k_d = np.float64(k)
+    r = (y + k_d * _LN2_HI) + k_d * _LN2_LO
     scale = _pow2(-k)
     return scale * _expm1_poly(r) + (scale - 1.0)
 
@@ -261,11 +263,11 @@ def _pow_pos(x: float, power: float) -> float:
     x: x = m 2^e with m in [sqrt(1/2), sqrt(2)), ln m = 2 atanh(f / (2 + f)), f = m - 1, by
     its series to the 23rd power (remainder < 1e-17), and exp by :func:`_expm1_poly`."""
     bits = np.float64(x).view(np.int64)
-    e = (bits >> 52) - 1023
+    e = np.int32(bits >> 52) - np.int32(1023)  # 32 bits: see _expm1_neg
     m = np.int64((bits & 0xFFFFFFFFFFFFF) | 0x3FF0000000000000).view(np.float64)  # [1, 2)
     big = m > 1.4142135623730951
     m = 0.5 * m if big else m
-    e = e + 1 if big else e
+    e = e + np.int32(1) if big else e
     f = m - 1.0
     s = f / (2.0 + f)
     s2 = s * s
@@ -283,11 +285,13 @@ def _pow_pos(x: float, power: float) -> float:
     p = p * s2 + c[1]
     p = p * s2 + c[0]
     # y = power ln x, e ln 2 kept in two parts (e ln2_hi is exact) until the reduction
-    y_hi = power * (e * _LN2_HI)
-    y_lo = power * (e * _LN2_LO + s * p)
+    e_d = np.float64(e)
+    y_hi = power * (e_d * _LN2_HI)
+    y_lo = power * (e_d * _LN2_LO + s * p)
     y = y_hi + y_lo
-    k = int(math.floor(y * _INV_LN2 + 0.5))  # noqa: RUF046 (an int64 for Numba's typing)
-    r = (y_hi - k * _LN2_HI) + (y_lo - k * _LN2_LO)
+    k = np.int32(np.floor(y * _INV_LN2 + 0.5))
+    k_d = np.float64(k)
+    r = (y_hi - k_d * _LN2_HI) + (y_lo - k_d * _LN2_LO)
     return _pow2(k) * (1.0 + _expm1_poly(r))
 
 
@@ -382,10 +386,15 @@ def _pass(
     reversal by the implicit-function rule), so Newton's method on them converges
     quadratically to the root of the same discrete equations the numpy path solves.
     """
+    # one library call: theta_1's sine and cosine from its half angle's (0 <= theta_1 <=
+    # pi, so cos(theta_1 / 2) >= 0), the exit angle's arcsine only with rebound
     s_half = math.sin(0.5 * th1)
-    c_half = math.cos(0.5 * th1)
-    root = math.sqrt(1.0 - sqrt_rebound * sqrt_rebound * s_half * s_half)
-    theta2 = -2.0 * math.asin(sqrt_rebound * s_half)
+    s_half2 = s_half * s_half
+    c_half = math.sqrt(1.0 - s_half2)
+    s1 = 2.0 * s_half * c_half
+    c1 = 1.0 - 2.0 * s_half2
+    root = math.sqrt(1.0 - sqrt_rebound * sqrt_rebound * s_half2)
+    theta2 = -2.0 * math.asin(sqrt_rebound * s_half) if sqrt_rebound > 0.0 else -0.0
     d_theta2 = -sqrt_rebound * c_half / root
     r_c = min(max(ratio, 0.0), 1.0)
     d_m = th1 - r_c * th1
@@ -395,12 +404,12 @@ def _pass(
     r_m = d_end - d_m
     dr_m = dd_end - dd_m
     a = fac_a
-    d_rev = _reversal(th1, d_end, a)
+    d_rev = _reversal(th1, d_end, a, c1, s1)
     frac = 0.5
     dfrac = 0.0
     if d_rev >= 0.0:
-        th_rev = th1 - d_rev
-        dd_rev = -(math.cos(th_rev) - math.cos(th1)) / (a - math.cos(th_rev))
+        cos_rev = math.cos(th1 - d_rev)
+        dd_rev = -(cos_rev - c1) / (a - cos_rev)
         if d_rev < d_m:
             frac = d_rev / d_m
             dfrac = (dd_rev * d_m - d_rev * dd_m) / (d_m * d_m)
@@ -413,8 +422,6 @@ def _pass(
         if frac <= 0.0 or frac >= 1.0:
             frac = min(max(frac, 0.0), 1.0)
             dfrac = 0.0
-    s1 = math.sin(th1)
-    c1 = math.cos(th1)
     r_a = radius * fac_a
     r_b = radius * fac_b
     # local accumulators (the sums array could alias phi and jac, which kept every += in
@@ -425,31 +432,44 @@ def _pass(
     dwf0 = dfrac * d_m + frac * dd_m
     wr0 = frac * r_m
     dwr0 = dfrac * r_m + frac * dr_m
-    # the node rule (:func:`node_tables`): the shear stress's boundary layers are about
-    # K / |dj/d delta| wide, |dj/d delta| = R |a - b cos theta| at most its largest value at
-    # theta_1, theta_2 or the lowest point; a panel of width w spans rho = w / that many
-    # widths, and takes the first node set from ``first`` on whose model error at rho is
-    # within the tolerance
+    # the node rule (:func:`node_tables`). Each region's first panel (q = 0) starts at the
+    # entry (front) or the exit (rear), where the normal stress goes as delta^n and the
+    # shear stress's boundary layer begins; the layer is about K / |dj/d delta| wide,
+    # |dj/d delta| = R |a - b cos theta| at most its largest value at theta_1, theta_2 or
+    # the lowest point, so a panel of width w spans rho = w / that many widths, and the
+    # end panel takes the first set from ``first`` whose model error at rho is within the
+    # tolerance. The second panels (q = 0.5 to 1 of the region, both ends smooth) take
+    # the inner rule.
     cos_t2 = 1.0 - 2.0 * sqrt_rebound * sqrt_rebound * s_half * s_half
     slope = max(abs(fac_a - fac_b * c1), abs(fac_a - fac_b), abs(fac_a - fac_b * cos_t2))
     slope *= radius / modulus
-    last = rule.shape[0] - 1
+    # rows of the tables (:func:`node_tables`): the end panels' sets 0..last_end, then the
+    # inner panels' rule, then the full rule
+    full = rule.shape[0] - 1
+    inner = full - 1
+    last_end = full - 2
     if d_rev >= 0.0:
         # the shear displacement reverses (light braking): tau's second derivative jumps
-        # where j changes sign, and a second sign change (with rebound) lies inside a
-        # panel, a weak singularity the model integrands do not cover: the full rule
-        first = last
+        # where j changes sign (a panel end here, which the full rule's smoothstep
+        # resolves from both sides), and a second sign change (with rebound) lies inside
+        # a panel, a weak singularity the model integrands do not cover: the full rule
+        sel_end = full
+        sel_inner = full
+    else:
+        sel_end = first
+        rho = max(wf0, wr0) * slope
+        while sel_end < last_end and not (rho <= rule[sel_end, 1]):
+            sel_end += 1
+        sel_inner = inner
     for q in range(2):
         if q == 0:
             wf, dwf, off_f, doff_f = wf0, dwf0, 0.0, 0.0
             wr, dwr, off_r, doff_r = wr0, dwr0, 0.0, 0.0
+            sel = sel_end
         else:
             wf, dwf, off_f, doff_f = d_m - wf0, dd_m - dwf0, wf0, dwf0
             wr, dwr, off_r, doff_r = r_m - wr0, dr_m - dwr0, wr0, dwr0
-        rho = max(wf, wr) * slope
-        sel = first
-        while sel < last and not (rho <= rule[sel, 1]):
-            sel += 1
+            sel = sel_inner
         nodes = int(rule[sel, 0])
         phi_s = phi[sel]
         jac_s = jac[sel]
@@ -592,7 +612,8 @@ def _solve_range(
         passes = 0
         ok = False
         while passes < 60:
-            th1 = 2.0 * math.asin(math.sqrt(0.5 * u))
+            s_half = math.sqrt(0.5 * u)
+            th1 = 2.0 * math.asin(s_half)
             _pass(
                 th1, stress_scale[p], n[p], ratio[p], fac_a[p], fac_b[p], radius, cohesion,
                 tan_phi, modulus, sqrt_rebound, phi, jac, rule, first[p], sums,
@@ -600,8 +621,10 @@ def _solve_range(
             passes += 1
             w = sums[0] / tgt
             if w > 0.0:
-                g = w**power - 1.0
-                dg = power * w**power / w * (sums[5] / tgt) / math.sin(th1)  # dg/du
+                w_pow = w**power
+                g = w_pow - 1.0
+                # dg/du, du/dtheta_1 = sin(theta_1) = 2 sqrt(u / 2) sqrt(1 - u / 2)
+                dg = power * w_pow / w * (sums[5] / tgt) / (2.0 * s_half * math.sqrt(1.0 - 0.5 * u))
             else:
                 g = -1.0 if w == 0.0 else -((-w) ** power) - 1.0
                 dg = 0.0
@@ -811,10 +834,19 @@ FTOL = 1e-6
 last_passes: np.ndarray | None = None
 
 
-#: Node sets per panel the compiled solver chooses from (the last is the numpy path's
-#: ``NODES_PER_PANEL`` rule it is given); ``(20,)`` alone turns the node rule off
+#: The node rule (:func:`node_tables`); False gives every panel the numpy path's rule
 #: (``tests/wheel/test_speed_kernels.py`` compares with the numpy path so).
-NODE_SETS: tuple[int, ...] = (12, 16)
+NODE_RULE = True
+
+#: Node sets of the end panels (each region's panel at the entry or the exit): Gauss-
+#: Legendre on [0, 1] mapped by x = t^4, which turns the delta^n end of the normal stress
+#: into t^(4n + 3) and puts the nodes where the shear stress's boundary layer is, and
+#: leaves the panel's other end (smooth) without the smoothstep's clustering.
+END_SETS: tuple[int, ...] = (16, 24)
+
+#: Nodes of the inner panels (each region's second half, smooth at both ends): plain
+#: Gauss-Legendre.
+INNER_NODES = 8
 
 #: Model error per panel (relative) a node set may leave to be chosen (:func:`node_tables`).
 NODE_TOL = 1e-10
@@ -831,46 +863,85 @@ def _smoothstep_rule(nodes: int) -> tuple[np.ndarray, np.ndarray]:
     return t**4 * (35.0 + t * (-84.0 + t * (70.0 - 20.0 * t))), 140.0 * t**3 * (1.0 - t) ** 3 * w
 
 
+def _end_rule(nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """An end panel's rule: Gauss-Legendre on [0, 1] mapped by x = t^4; nodes x and
+    weights 4 t^3 w."""
+    from terramech._numerics import gauss_legendre_unit
+
+    t, w = gauss_legendre_unit(nodes)
+    return t**4, 4.0 * t**3 * w
+
+
+def _inner_rule(nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """An inner panel's rule: plain Gauss-Legendre on [0, 1]."""
+    from terramech._numerics import gauss_legendre_unit
+
+    t, w = gauss_legendre_unit(nodes)
+    return np.asarray(t, dtype=float), np.asarray(w, dtype=float)
+
+
+def _layer_error(x: np.ndarray, w: np.ndarray, rho: np.ndarray, shift: float) -> np.ndarray:
+    """Relative error of the rule (x, w) on 1 - exp(-rho (shift + x)) over x in [0, 1]
+    (exact: 1 - e^(-rho shift) (1 - e^-rho) / rho), for each rho."""
+    exact = 1.0 - np.exp(-rho * shift) * (-np.expm1(-rho)) / rho
+    got = np.sum(w * -np.expm1(-rho[:, None] * (shift + x)), axis=1)
+    return np.asarray(np.abs(got - exact) / exact)
+
+
 def node_tables(phi: np.ndarray, jac: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any]:
     """The node sets of the compiled pass and the a-priori error estimate that picks one.
 
-    Sets: :data:`NODE_SETS` below ``phi.size`` nodes, then the rule ``phi``, ``jac`` given
-    (the numpy path's). Each panel's integrand is smooth except for two features the
-    mapped rule must resolve, and the estimate is the rule's relative error on a model
-    integrand of each, both with exact integrals:
+    Each region (front: theta_m..theta_1, rear: theta_2..theta_m) is cut in two panels
+    (half way, or at the shear reversal). Rows of the tables, in this order:
 
-    - the shear stress's boundary layer, 1 - exp(-rho x) on the panel x in [0, 1] (exact
-      1 - (1 - e^-rho) / rho), where rho is the panel's width over the layer's width
-      K / |dj/d delta| (computed in :func:`_pass`); ``rule[i] = (nodes, rho_max)``, rho_max
-      the largest rho below which the set's error stays <= :data:`NODE_TOL` (scanned on a
-      grid of 400 rho from 1e-3 to 1e3);
-    - the normal stress's end behaviour x^n (exact 1 / (n + 1)): ``pow_err(n)`` gives each
-      set's error, and a point starts from the first set within the tolerance.
+    - the end panels' sets :data:`END_SETS` (:func:`_end_rule`, x = t^4): the panel at the
+      entry (or the exit) holds the two features a rule must resolve, and the estimate is
+      the rule's relative error on a model integrand of each, both with exact integrals:
+      the shear stress's boundary layer, 1 - exp(-rho x) (rho: the panel's width over the
+      layer's width K / |dj/d delta|, computed in :func:`_pass`), ``rule[i] = (nodes,
+      rho_max)`` with rho_max the largest rho below which the error stays <=
+      :data:`NODE_TOL` (a grid of 400 rho from 1e-3 to 1e3), the last set taking any rho;
+      and the normal stress's end x^n (exact 1 / (n + 1)): ``pow_err(n)`` gives each
+      set's error, and a point starts from the first set within the tolerance;
+    - the inner panels' rule (:data:`INNER_NODES` plain Gauss-Legendre nodes): both ends
+      smooth, the layer one panel width behind, 1 - exp(-rho (1 + x)); its error is below
+      the tolerance for every rho (checked here: the table is refused otherwise);
+    - the full rule ``phi``, ``jac`` given (the numpy path's smoothstep), for points whose
+      shear displacement reverses (light braking).
 
-    Returns the node and weight tables (sets x most nodes, zero-padded), ``rule`` and
-    ``pow_err``.
+    With :data:`NODE_RULE` False all three kinds are the full rule. Returns the node and
+    weight tables (rows x most nodes, zero-padded), ``rule`` and ``pow_err``.
     """
-    sizes = (*(k for k in NODE_SETS if k < phi.size), phi.size)
-    key = (*sizes, float(np.sum(phi)), float(np.sum(jac)))
+    key = (NODE_RULE, *END_SETS, INNER_NODES, float(np.sum(phi)), float(np.sum(jac)))
     if key not in _tables:
-        rules = [_smoothstep_rule(k) for k in sizes[:-1]] + [(np.asarray(phi), np.asarray(jac))]
-        tab_phi = np.zeros((len(sizes), phi.size))
-        tab_jac = np.zeros((len(sizes), phi.size))
-        rule = np.zeros((len(sizes), 2))
+        given = (np.asarray(phi, dtype=float), np.asarray(jac, dtype=float))
+        if NODE_RULE:
+            ends = [_end_rule(k) for k in END_SETS]
+            inner = _inner_rule(INNER_NODES)
+        else:
+            ends, inner = [given], given
+        rules = [*ends, inner, given]
+        width = max(x.size for x, _ in rules)
+        tab_phi = np.zeros((len(rules), width))
+        tab_jac = np.zeros((len(rules), width))
+        rule = np.zeros((len(rules), 2))
         rho = np.geomspace(1e-3, 1e3, 400)
-        exact = 1.0 - (-np.expm1(-rho)) / rho
         for i, (x, w) in enumerate(rules):
             tab_phi[i, : x.size] = x
             tab_jac[i, : x.size] = w
-            err = np.abs(np.sum(w * -np.expm1(-rho[:, None] * x), axis=1) - exact) / exact
-            bad = np.flatnonzero(err > NODE_TOL)
-            rule[i] = (
-                x.size,
-                rho[bad[0] - 1] if bad.size and bad[0] > 0 else (0.0 if bad.size else np.inf),
-            )
-        rule[-1, 1] = np.inf  # the last set takes whatever is left
+            rule[i, 0] = x.size
+        for i, (x, w) in enumerate(ends):
+            bad = np.flatnonzero(_layer_error(x, w, rho, 0.0) > NODE_TOL)
+            if not bad.size:
+                rule[i, 1] = np.inf
+            else:
+                rule[i, 1] = rho[bad[0] - 1] if bad[0] > 0 else 0.0
+        rule[len(ends) - 1, 1] = np.inf  # the last end set takes whatever is left
+        rule[len(ends) :, 1] = np.inf
+        if NODE_RULE and np.any(_layer_error(*inner, rho, 1.0) > NODE_TOL):
+            raise ValueError(f"{INNER_NODES} inner nodes do not meet NODE_TOL {NODE_TOL:g}")
 
-        def pow_err(n: float, rules: list = rules) -> np.ndarray:
+        def pow_err(n: float, rules: list = ends) -> np.ndarray:
             return np.array([abs(np.sum(w * x**n) * (n + 1.0) - 1.0) for x, w in rules])
 
         _tables[key] = (tab_phi, tab_jac, rule, pow_err)
@@ -938,7 +1009,7 @@ def solve_all(
     first = np.zeros(n.size, dtype=np.int64)
     for value in np.unique(n):
         ok = np.flatnonzero(pow_err(float(value)) <= NODE_TOL)
-        first[n == value] = ok[0] if ok.size else rule.shape[0] - 1
+        first[n == value] = ok[0] if ok.size else rule.shape[0] - 3
     theta1, sums, status = run(
         target, f(u_guess, dtype=float), f(stress_scale, dtype=float),
         n, f(ratio, dtype=float), f(fac_a, dtype=float), f(fac_b, dtype=float),

@@ -842,7 +842,7 @@ NODE_RULE = True
 #: Legendre on [0, 1] mapped by x = t^4, which turns the delta^n end of the normal stress
 #: into t^(4n + 3) and puts the nodes where the shear stress's boundary layer is, and
 #: leaves the panel's other end (smooth) without the smoothstep's clustering.
-END_SETS: tuple[int, ...] = (16, 24)
+END_SETS: tuple[int, ...] = (12, 16, 24)
 
 #: Nodes of the inner panels (each region's second half, smooth at both ends): plain
 #: Gauss-Legendre.

@@ -280,6 +280,78 @@ def test_node_rule_agrees_with_tight_quadrature(monkeypatch, case):
         assert np.max(np.abs(getattr(got, q) - ref[q]) / scale) < 1e-6, q
 
 
+def _arc_integrals_by_quad(
+    th1, scale, n, ratio, fac_a, fac_b, radius, cohesion, tan_phi, modulus, rebound
+):
+    """The five arc integrals of the compiled pass (over theta from the exit theta_2 to the
+    entry theta_1): vertical sigma cos + tau sin, torque tau, gross (tau where positive,
+    tau cos where negative), compaction sigma sin, inclination tau (1 - cos) where tau > 0,
+    written out from Wong and Reece's stresses and integrated by scipy's quad, split at
+    theta_m (the rear stress is the front one at theta_1 - (theta - theta_2) / (theta_m -
+    theta_2) (theta_1 - theta_m)); driven or braked points without a shear reversal."""
+    th2 = -2.0 * math.asin(math.sqrt(rebound) * math.sin(0.5 * th1))
+    thm = min(max(ratio * th1, 0.0), th1)
+
+    def sigma(theta):
+        eq = theta if theta >= thm else th1 - (theta - th2) / (thm - th2) * (th1 - thm)
+        return scale * max(math.cos(eq) - math.cos(th1), 0.0) ** n
+
+    def tau(theta):
+        j = radius * (fac_a * (th1 - theta) - fac_b * (math.sin(th1) - math.sin(theta)))
+        return math.copysign(-math.expm1(-abs(j) / modulus), j) * (
+            cohesion + sigma(theta) * tan_phi
+        )
+
+    integrands = (
+        lambda t: sigma(t) * math.cos(t) + tau(t) * math.sin(t),
+        tau,
+        lambda t: tau(t) if tau(t) > 0.0 else tau(t) * math.cos(t),
+        lambda t: sigma(t) * math.sin(t),
+        lambda t: tau(t) * (1.0 - math.cos(t)) if tau(t) > 0.0 else 0.0,
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # quad's round-off warnings near 1e-13
+        return np.array([
+            sum(quad(f, lo, hi, epsabs=0.0, epsrel=1e-13, limit=200)[0]
+                for lo, hi in ((th2, thm), (thm, th1)))
+            for f in integrands
+        ])  # fmt: skip
+
+
+_SUM_CASES = [  # (fac_a, fac_b) = (1, 1 - s) driven, (1 - i_s, 1) braked: no reversal
+    ("LETE, K 25 mm, s 0.2", 1.0, 0.8, 0.025, 0.79, 0.0),
+    ("LETE, K 25 mm, s 0.7", 1.0, 0.3, 0.025, 0.79, 0.0),
+    ("LETE, K 1 mm, s 0.3, rebound 0.3", 1.0, 0.7, 0.001, 0.79, 0.3),
+    ("n 0.2, K 10 mm, s 0.1, rebound 0.3", 1.0, 0.9, 0.01, 0.2, 0.3),
+    ("n 1.3, K 6 mm, braked i 0.6", 0.4, 1.0, 0.006, 1.3, 0.0),
+    ("soft K 0.2 m, s 0.05, rebound 0.9", 1.0, 0.95, 0.2, 1.0, 0.9),
+]
+
+
+@pytest.mark.slow  # compiles the kernel; about 200 adaptive quadratures (a second or two)
+@pytest.mark.parametrize("case", _SUM_CASES, ids=[c[0] for c in _SUM_CASES])
+def test_node_rule_sums_agree_with_adaptive_quadrature(case):
+    # independent: scipy's quad on the stress integrands written out above. The node rule
+    # (end panels on x = t^4, 12 to 24 nodes; inner panels on 8 Gauss-Legendre nodes) must
+    # leave at most 1e-9 of the vertical sum in every sum (about 1e-6 of a net traction of
+    # 1e-3 W; measured: at most 5e-11 on nine soils and wheels)
+    nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
+    _, fac_a, fac_b, modulus, n, rebound = case
+    phi, jac = nb._smoothstep_rule(20)
+    tab_phi, tab_jac, rule, pow_err = nb.node_tables(phi, jac)
+    first = int(np.flatnonzero(pow_err(n) <= nb.NODE_TOL)[0])
+    tan_phi = math.tan(math.radians(31.1))
+    sums = np.zeros(10)
+    for th1 in (0.1, 0.35, 0.8):
+        args = (1e5, n, 0.35, fac_a, fac_b, 0.5, 1.3e3, tan_phi, modulus, math.sqrt(rebound))
+        assert nb._reversal(th1, th1 + 2.0 * math.asin(math.sqrt(rebound) * math.sin(0.5 * th1)),
+                            fac_a, math.cos(th1), math.sin(th1)) < 0.0  # fmt: skip
+        nb._pass(th1, *args, tab_phi, tab_jac, rule, first, sums)
+        ref = _arc_integrals_by_quad(th1, 1e5, n, 0.35, fac_a, fac_b, 0.5, 1.3e3, tan_phi,
+                                     modulus, rebound)  # fmt: skip
+        assert np.max(np.abs(sums[:5] - ref)) <= 1e-9 * abs(ref[0]), (th1, sums[:5] - ref)
+
+
 @pytest.mark.slow  # compiles the kernel (seconds)
 def test_node_rule_takes_fewer_nodes_only_where_the_layer_is_wide():
     nb = pytest.importorskip("terramech.wheel._wong_reece_numba")

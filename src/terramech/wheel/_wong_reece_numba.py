@@ -636,9 +636,13 @@ def _solve_range(
             step = -g / dg if dg > 0.0 else math.nan
             u_new = u + step
             if abs(g) <= ftol and lo <= u_new <= hi:
-                # last Newton step without another pass; sums moved to first order
-                th_new = 2.0 * math.asin(math.sqrt(0.5 * u_new))
-                dth = th_new - th1
+                # last Newton step without another pass; sums moved to first order. The
+                # angle's step from u's by theta(u) = arccos(1 - u) to second order:
+                # d theta = du / sin - cos du^2 / (2 sin^3), sin = sin(theta_1) (the third
+                # order term is below 1e-12 of the step where |g| <= ftol)
+                d_u = u_new - u
+                sin1 = 2.0 * s_half * math.sqrt(1.0 - 0.5 * u)
+                dth = d_u / sin1 * (1.0 - 0.5 * (1.0 - u) * d_u / (sin1 * sin1))
                 theta1[p] = u_new
                 for i in range(5):
                     out[p, i] = sums[i] + sums[5 + i] * dth
@@ -1007,7 +1011,8 @@ def solve_all(
     # the first node set whose model error for the normal stress's end behaviour delta^n
     # (pow_err) is within the tolerance, per distinct exponent
     first = np.zeros(n.size, dtype=np.int64)
-    for value in np.unique(n):
+    # one exponent (no slip-dependent one): no sort
+    for value in n[:1] if n.size and np.all(n == n[0]) else np.unique(n):
         ok = np.flatnonzero(pow_err(float(value)) <= NODE_TOL)
         first[n == value] = ok[0] if ok.size else rule.shape[0] - 3
     theta1, sums, status = run(

@@ -679,11 +679,20 @@ def wong_reece(
     # (normal stress only, small sinkage), evaluated in the same call as the capacity.
     n_g = np.minimum(n, 2.5)
     k_b = stress_scale / (_power_of(R, n) if r_pow_n is None else r_pow_n) * b
+    load_g = w_load
+    if n.size and np.all(n == n[0]):
+        # one exponent: the guess depends on the load alone, so it is computed on the load
+        # as given (20 values for a 20 x 1000 grid, not 20,000 powers) and broadcast: the
+        # same numbers
+        n_g, k_b = n_g[:1], k_b[:1]
+        load_g = np.asarray(load, dtype=float)
     with np.errstate(over="ignore", divide="ignore"):
-        z_guess = (3.0 * w_load / ((3.0 - n_g) * k_b * math.sqrt(2.0 * R))) ** (
+        z_guess = (3.0 * load_g / ((3.0 - n_g) * k_b * math.sqrt(2.0 * R))) ** (
             2.0 / (2.0 * n_g + 1.0)
         )
     u_guess = np.minimum(np.maximum(z_guess / R, 1e-6), 0.99)
+    if load_g is not w_load:
+        u_guess = np.ravel(np.broadcast_to(u_guess, shape))
 
     solved = None
     if kernel is not None:

@@ -22,14 +22,22 @@ The pass differs from the numpy path in two ways, both for speed:
   :func:`_pow_pos`, within a few units of the last place of ``math``'s), so LLVM
   vectorises it (AVX2 here); Numba's SVML route is not open (PyPI's llvmlite has no SVML
   patch);
-- each panel takes 12, 16 or 20 nodes by an a-priori error estimate (:func:`node_tables`):
-  where the shear stress's boundary layer is wide against the panel (a soft shear
-  response) fewer nodes reach the same model error; points whose shear displacement
-  reverses (light braking) keep 20. Against quad + brentq at tight tolerances the
-  results agree to 1e-7, and to 3.5e-7 where the 20-node layout itself leaves that
-  (K / R = 0.002; light braking with rebound); with :data:`NODE_SETS` = () (20 nodes
-  everywhere) they agree with the numpy path to about 2e-9, its tolerance 1e-9 on the
-  residual (``tests/wheel/test_speed_kernels.py``).
+- its own node layout (:func:`node_tables`). Each region is cut in two panels as on the
+  numpy path, but the panel at the entry (front) or the exit (rear), where the normal
+  stress goes as delta^n and the shear stress's boundary layer starts, takes Gauss-Legendre
+  nodes mapped by x = t^4 (12 nodes, or 16 or 24 where the layer is narrow against the
+  panel, by an a-priori error estimate), and the second panel, smooth at both ends, 8 plain
+  Gauss-Legendre nodes; points whose shear displacement reverses (light braking) keep the
+  numpy path's 20-node smoothstep rule on both. The numpy path's smoothstep clusters nodes
+  at both ends of every panel, which the smooth ends do not need: against scipy's quad of
+  the stresses written out the compiled sums are within 1.5e-10 of the vertical sum where
+  the numpy path's 20 nodes leave 1.1e-8 (``tests/wheel/test_speed_kernels.py``). Node
+  counts are multiples of 4, so the vectorised loop has no scalar remainder. Against quad
+  + brentq at tight tolerances (six soils and wheels, the locked wheel to 90 % slip) the
+  sinkage, pull and torque agree to 9e-9, except at light braking with strong rebound
+  (the rover wheel, rebound 0.9: 3.5e-7 in torque, what the 20-node smoothstep used there
+  leaves on the numpy path too); with :data:`NODE_RULE` False (the numpy rule everywhere)
+  they agree with the numpy path to about 2e-9, its tolerance 1e-9 on the residual.
 
 The numpy path stays the reference. :func:`solve_threads` runs blocks of points on threads
 (``TERRAMECH_NUMBA=parallel``, as many as ``numba.get_num_threads()``); a sweep spreads its

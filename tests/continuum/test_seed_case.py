@@ -9,7 +9,7 @@ tables are placeholders (``KIND`` switches these tests to it). Pure Coulomb rim 
 0.4), the catalogue's K0 = 0.34, 0.15 m/s unless a test says otherwise: the grid-convergence
 series of the plane-strain and raw policies (dx 40, 20, 10 mm) runs at the 0.6 m/s rate option
 (``GRID_SPEED``: 4x fewer rolling steps; the seed-condition tests at 0.15 m/s stop at dx
-20 mm, a dx 10 mm run at 0.15 m/s being some 10 CPU-minutes on two threads). Three 2D beta
+20 mm, a dx 10 mm run at 0.15 m/s being 9.5 CPU-minutes on two threads). Three 2D beta
 policies
 (docs/continuum.md, "The 2D beta policy"): ``"plane-strain"`` (beta 48.81 deg, most tests
 below, which keep their meaning), ``"raw"`` (59.41 deg, for contrast) and ``"calibrated"``
@@ -153,7 +153,7 @@ def test_seed_case_2d_plane_strain_net_traction():
     ("dx", "speed"),
     [
         pytest.param(0.02, 0.15, marks=pytest.mark.xfail(strict=True, reason=SEED_XFAIL)),
-        # the finest grid only at the rate option (a dx 10 mm run at 0.15 m/s is some 10
+        # the finest grid only at the rate option (a dx 10 mm run at 0.15 m/s is 9.5
         # CPU-minutes); the plane-strain NT is rate-dependent (-34 % at dx 40 mm), so this
         # says only that refining does not bring it near the seed's value
         pytest.param(
@@ -184,9 +184,8 @@ def test_seed_case_signs_and_split():
 
 
 # ------------------------------------------------------------------ grid convergence (slow)
-# At GRID_SPEED (0.6 m/s), not the seed's 0.15 m/s: the dx 10 mm runs at 0.15 m/s (some 10
-# CPU-minutes each, estimated from the dx 20 mm run's 77 CPU-s; more on a loaded machine) held
-# the slow step's critical path; at 0.6 m/s one is about 3 (measured 166-199 CPU-s). So
+# At GRID_SPEED (0.6 m/s), not the seed's 0.15 m/s: a dx 10 mm run at 0.15 m/s takes 569
+# CPU-s on two threads (the plane-strain one, measured 2026-12-24), at 0.6 m/s 166-199 CPU-s. So
 # what converges here is the 0.6 m/s problem. Until 2026-12-24 the series ran at 0.15 m/s
 # (docs/continuum.md, "Validation", has those figures as a past measurement).
 GRIDS = (0.04, 0.02, 0.01)

@@ -226,7 +226,7 @@ def _sin_half(x: float) -> float:
 
 
 @numba.njit(inline="always")
-def _pow2(k: int) -> float:
+def _pow2(k: int | np.integer) -> float:
     """2^k for integer -1022 <= k <= 1023, from its bits (no call, no table)."""
     return np.int64((np.int64(k) + 1023) << 52).view(np.float64)
 

@@ -11,6 +11,7 @@ from datetime import date
 
 import numpy as np
 import pytest
+from _sim_threads import SIM_THREADS
 from typer.testing import CliRunner
 
 from terramech import catalogue
@@ -254,7 +255,7 @@ def test_regression_3d_reference_of_the_calibration_at_dx_40_mm_and_its_grid_tre
 CLAY = "decatur-clay-loam"
 CLAY_CASE = {
     "load": 5800.0, "slip": 0.23, "kind": "drucker-prager", "speed": 0.6, "bed": (3.0, 0.5),
-    "roll_distance": 1.6, "walls": "sticky", "solver": "warp", "threads": 2,
+    "roll_distance": 1.6, "walls": "sticky", "solver": "warp", "threads": SIM_THREADS,
     "load_damping": 10.0, "hold_time": 0.5,
 }  # fmt: skip
 CLAY_3D = {0.02: (0.0720, 966.0), 0.04: (0.0856, 926.5)}  # half wheel: sinkage [m], NT [N]

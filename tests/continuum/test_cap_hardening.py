@@ -14,6 +14,7 @@ import warnings
 
 import numpy as np
 import pytest
+from _sim_threads import SIM_THREADS
 
 from terramech import catalogue
 from terramech.continuum import beta_calibration, simulate_wheel, with_hardening_slope
@@ -100,7 +101,7 @@ def test_a_softer_cap_sinks_the_wheel_deeper_and_costs_net_traction(by_slope):
 # (the 3D cap moved by +14 % in NT from dx 40 to 20 mm), at the calibration's 0.6 m/s, bed and
 # walls.
 CAP_CASE = {"load": 5800.0, "slip": 0.23, "speed": 0.6, "bed": (3.0, 0.5), "roll_distance": 1.6,
-            "walls": "sticky", "solver": "auto", "threads": 2}  # fmt: skip
+            "walls": "sticky", "solver": "auto", "threads": SIM_THREADS}  # fmt: skip
 
 
 @functools.cache  # each (grid, change) runs once per session: several tests compare them

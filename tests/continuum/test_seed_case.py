@@ -35,6 +35,7 @@ from functools import cache
 
 import numpy as np
 import pytest
+from _sim_threads import SIM_THREADS
 
 from terramech.continuum.materials import beta_calibration
 from terramech.continuum.wheel import batch_mean, simulate_wheel
@@ -53,9 +54,10 @@ SEED = {
     "bed": (3.0, 0.5),
     "roll_distance": 1.6,
     "solver": "warp",
-    # two host threads (the CI machine's two cores): results differ from a one-thread run by
-    # round-off only (the slab reduction order), far inside every tolerance claimed here
-    "threads": 2,
+    # two host threads in one process, one per xdist worker (tests/continuum/_sim_threads.py;
+    # the figures below were measured on two): results differ by round-off only (the slab
+    # reduction order), far inside every tolerance claimed here
+    "threads": SIM_THREADS,
 }
 # The walls: the plane-strain and raw figures below were measured on frictionless ("slip")
 # walls, simulate_wheel's default until 2026-12-12; they keep that setting and their meaning.

@@ -318,6 +318,13 @@ def _arc_integrals_by_quad(
         ])  # fmt: skip
 
 
+def _numpy_rule():
+    """The numpy path's panel rule (its nodes and weights, ``wong_reece._Arc.build``)."""
+    arc = WR._Arc.build(WR.NODES_PER_PANEL, radius=1.0, cohesion=0.0, friction_angle=0.0,
+                        shear_deformation_modulus=1.0, sqrt_rebound=0.0)  # fmt: skip
+    return arc.phi, arc.jac
+
+
 _SUM_CASES = [  # (fac_a, fac_b) = (1, 1 - s) driven, (1 - i_s, 1) braked: no reversal
     ("LETE, K 25 mm, s 0.2", 1.0, 0.8, 0.025, 0.79, 0.0),
     ("LETE, K 25 mm, s 0.7", 1.0, 0.3, 0.025, 0.79, 0.0),
@@ -337,7 +344,7 @@ def test_node_rule_sums_agree_with_adaptive_quadrature(case):
     # 1e-3 W; measured: at most 5e-11 on nine soils and wheels)
     nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
     _, fac_a, fac_b, modulus, n, rebound = case
-    phi, jac = nb._smoothstep_rule(20)
+    phi, jac = _numpy_rule()
     tab_phi, tab_jac, rule, pow_err = nb.node_tables(phi, jac)
     first = int(np.flatnonzero(pow_err(n) <= nb.NODE_TOL)[0])
     tan_phi = math.tan(math.radians(31.1))
@@ -355,7 +362,7 @@ def test_node_rule_sums_agree_with_adaptive_quadrature(case):
 @pytest.mark.slow  # compiles the kernel (seconds)
 def test_node_rule_takes_fewer_nodes_only_where_the_layer_is_wide():
     nb = pytest.importorskip("terramech.wheel._wong_reece_numba")
-    phi, jac = nb._smoothstep_rule(20)
+    phi, jac = _numpy_rule()
     tab_phi, tab_jac, rule, pow_err = nb.node_tables(phi, jac)
     # rows: the end panels' sets, the inner panels' rule, the full (numpy) rule
     assert list(rule[:, 0]) == [*nb.END_SETS, nb.INNER_NODES, 20]

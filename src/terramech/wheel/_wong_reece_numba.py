@@ -866,30 +866,14 @@ NODE_TOL = 1e-10
 _tables: dict[tuple[float, ...], tuple[Any, ...]] = {}
 
 
-def _smoothstep_rule(nodes: int) -> tuple[np.ndarray, np.ndarray]:
-    """The numpy path's panel rule (``wong_reece._Arc.build``): Gauss-Legendre on [0, 1]
-    mapped by x = t^4 (35 - 84 t + 70 t^2 - 20 t^3); nodes x and weights phi'(t) w."""
+def _power_rule(nodes: int, power: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre on [0, 1] mapped by x = t^power: nodes x and weights power t^(power-1) w
+    (power 4: an end panel's rule; power 1: plain Gauss-Legendre, an inner panel's)."""
     from terramech._numerics import gauss_legendre_unit
 
     t, w = gauss_legendre_unit(nodes)
-    return t**4 * (35.0 + t * (-84.0 + t * (70.0 - 20.0 * t))), 140.0 * t**3 * (1.0 - t) ** 3 * w
-
-
-def _end_rule(nodes: int) -> tuple[np.ndarray, np.ndarray]:
-    """An end panel's rule: Gauss-Legendre on [0, 1] mapped by x = t^4; nodes x and
-    weights 4 t^3 w."""
-    from terramech._numerics import gauss_legendre_unit
-
-    t, w = gauss_legendre_unit(nodes)
-    return t**4, 4.0 * t**3 * w
-
-
-def _inner_rule(nodes: int) -> tuple[np.ndarray, np.ndarray]:
-    """An inner panel's rule: plain Gauss-Legendre on [0, 1]."""
-    from terramech._numerics import gauss_legendre_unit
-
-    t, w = gauss_legendre_unit(nodes)
-    return np.asarray(t, dtype=float), np.asarray(w, dtype=float)
+    t = np.asarray(t, dtype=float)
+    return t**power, power * t ** (power - 1) * np.asarray(w, dtype=float)
 
 
 def _layer_error(x: np.ndarray, w: np.ndarray, rho: np.ndarray, shift: float) -> np.ndarray:
@@ -906,7 +890,7 @@ def node_tables(phi: np.ndarray, jac: np.ndarray) -> tuple[np.ndarray, np.ndarra
     Each region (front: theta_m..theta_1, rear: theta_2..theta_m) is cut in two panels
     (half way, or at the shear reversal). Rows of the tables, in this order:
 
-    - the end panels' sets :data:`END_SETS` (:func:`_end_rule`, x = t^4): the panel at the
+    - the end panels' sets :data:`END_SETS` (:func:`_power_rule`, x = t^4): the panel at the
       entry (or the exit) holds the two features a rule must resolve, and the estimate is
       the rule's relative error on a model integrand of each, both with exact integrals:
       the shear stress's boundary layer, 1 - exp(-rho x) (rho: the panel's width over the
@@ -928,8 +912,8 @@ def node_tables(phi: np.ndarray, jac: np.ndarray) -> tuple[np.ndarray, np.ndarra
     if key not in _tables:
         given = (np.asarray(phi, dtype=float), np.asarray(jac, dtype=float))
         if NODE_RULE:
-            ends = [_end_rule(k) for k in END_SETS]
-            inner = _inner_rule(INNER_NODES)
+            ends = [_power_rule(k, 4) for k in END_SETS]
+            inner = _power_rule(INNER_NODES, 1)
         else:
             ends, inner = [given], given
         rules = [*ends, inner, given]

@@ -44,11 +44,11 @@ SPLITS: dict[str, list[tuple[str, re.Pattern[str]]]] = {
         ("seed-raw", re.compile(r"raw")),
     ],
     # _cap_steady(dx, **change): each test compares runs of one grid; the dx 10 mm ones
-    # (four runs, about 2.5 minutes each on two threads) apart from dx 20 / 40 mm and the
+    # (two runs, about 4.5 minutes each on one thread) apart from dx 20 / 40 mm and the
     # by_slope fixture; the 3D run at dx 40 mm on its own
     "tests/continuum/test_cap_hardening.py": [
         ("cap-3d", re.compile(r"^test_regression_cap_3d_reference")),
-        ("cap-dx10", re.compile(r"\[0\.01\]$|_on_the_finest_grid_|_with_the_loading_damped")),
+        ("cap-dx10", re.compile(r"\[0\.01\]$|_on_the_finest_grid_")),
     ],
     # the three module-scoped Table 2 studies
     "tests/continuum/test_block_table.py": [

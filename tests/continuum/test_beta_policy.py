@@ -322,7 +322,9 @@ def test_uncalibrated_clay_loam_cap_is_a_clear_error():
     "dx",
     [
         0.04,  # measured 138.5 mm (+18.6 %), 720.3 N (-0.1 %), about 6 s
-        pytest.param(0.01, marks=pytest.mark.slow),  # 128.5 mm (+10.0 %), 729.7 N (+1.2 %)
+        # dx 10 mm (128.5 mm, +10.0 %; 729.7 N, +1.2 %; the reason's figures) is a record:
+        # that run took 4 minutes of the slow step
+        pytest.param(0.02, marks=pytest.mark.slow),  # 131.9 mm (+12.9 %), 725.9 N (+0.6 %)
     ],
 )
 def test_clay_loam_cap_raw_beta_gives_the_3d_net_traction_but_sinks_deeper(dx):

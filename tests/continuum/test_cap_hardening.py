@@ -162,7 +162,9 @@ def test_regression_cap_3d_reference_at_dx_40_mm_and_its_grid_trend():
 # At Table 2's other slip, 11.1 %, the record's other_slips quotes a 3D cap run at dx 20 mm.
 # The 2D slip effect is weaker than the 3D one (NT +2-4 % from 11.1 to 23 % against +6.8 %),
 # so the 2D overestimate of NT grows at the lower slip: claimed 20 % there (the 10 % offset at
-# 23 % plus that 4-5 %), measured +12.1, +14.5, +15.8 % on dx 40, 20, 10 mm.
+# 23 % plus that 4-5 %), measured +12.1, +14.5, +15.8 % on dx 40, 20, 10 mm. Tested on dx 40
+# and 20 mm; the dx 10 mm figures (109.2 mm, 713.6 N) are a record: that run took 4.5 minutes
+# of the slow step, and the two coarser grids already show the trend.
 REFERENCE_3D_CAP_OTHER_SLIP = (0.1123, 616.1, "112.3 +- 0.1 mm, NT 616.1 +- 2.7 N")
 
 
@@ -172,7 +174,7 @@ REFERENCE_3D_CAP_OTHER_SLIP = (0.1123, 616.1, "112.3 +- 0.1 mm, NT 616.1 +- 2.7 
     "dx",
     [
         0.04,  # measured: 117.8 mm (+4.9 %), 690.5 N (+12.1 %); 23 %: 715.3 N
-        pytest.param(0.01, marks=pytest.mark.slow),  # 109.2 mm (-2.8 %), 713.6 N (+15.8 %)
+        pytest.param(0.02, marks=pytest.mark.slow),  # 112.2 mm (-0.1 %), 705.6 N (+14.5 %)
     ],
 )
 def test_cap_calibrated_2d_at_the_other_slip(dx):
@@ -247,25 +249,35 @@ def test_cap_calibrated_2d_at_the_heaviest_load(dx):
 # free surface dilated without bound (J 22 at 1.20 s, 1e33 at 1.238 s) and its elastic domain
 # in Kirchhoff stress grew with J until the particles flew off. With the limit it runs, and
 # agrees with the run whose loading is damped and held (load_damping 10 s^-1, hold_time
-# 0.5 s), which had run before it: 161.9 mm and half-wheel NT 1390 N.
+# 0.5 s), which had run before it: 161.9 mm and half-wheel NT 1390 N on dx 10 mm (measured
+# 2026-12-20, and again on 2026-12-24 at commit 723e620: 161.9 mm, 1390.2 +- 28.8 N, 3.5
+# minutes on two threads). Not re-run here, to keep the slow step short; the damped loading
+# itself is tested against the undamped one on dx 20 mm below.
+HEAVY_DAMPED_DX10 = (0.1619, 1390.0)
+
+
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::terramech.continuum.wheel.FarWallWarning")
 @pytest.mark.filterwarnings("ignore::terramech.errors.OutOfRangeWarning")
 def test_cap_at_the_heaviest_load_on_the_finest_grid_runs_undamped():
-    # about 2.5 minutes on two threads; measured 162.0 +- 1.8 mm, 1373.8 +- 77 N, vertical
-    # force 11601 N
+    # the run of test_cap_calibrated_2d_at_the_heaviest_load[0.01] (about 5 minutes on one
+    # thread); measured 162.0 +- 1.8 mm, 1373.8 +- 77 N, vertical force 11601 N
     st = _cap_steady(0.01, load=11600.0)
     assert st["vertical_force"][0] == pytest.approx(11600.0, rel=0.01)
-    damped = _cap_calibrated(0.01, load=11600.0, load_damping=10.0, hold_time=0.5)
-    assert st["sinkage"][0] == pytest.approx(damped[0], rel=0.03)
-    assert st["net_traction"][0] / 2.0 == pytest.approx(damped[1], rel=0.10)
+    assert st["sinkage"][0] == pytest.approx(HEAVY_DAMPED_DX10[0], rel=0.03)
+    assert st["net_traction"][0] / 2.0 == pytest.approx(HEAVY_DAMPED_DX10[1], rel=0.10)
 
 
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::terramech.continuum.wheel.FarWallWarning")
 @pytest.mark.filterwarnings("ignore::terramech.errors.OutOfRangeWarning")
 def test_cap_at_the_heaviest_load_runs_with_the_loading_damped():
-    # about 2.5 minutes on two threads; measured 161.9 mm, half-wheel NT 1390 N
-    sinkage, nt = _cap_calibrated(0.01, load=11600.0, load_damping=10.0, hold_time=0.5)
-    assert 0.14 < sinkage < 0.18  # dx 40 / 20 mm undamped: 172.9 / 165.9 mm
-    assert 1200.0 < nt < 1600.0  # dx 40 / 20 mm undamped: 1293 / 1346 N
+    # damped and held loading (load_damping 10 s^-1, hold_time 0.5 s) reaches the steady state
+    # of the undamped run (test_cap_calibrated_2d_at_the_heaviest_load[0.02]'s): measured on
+    # dx 20 mm 166.1 mm and half-wheel NT 1376.8 N against 165.9 mm and 1346.2 N (+0.1 %,
+    # +2.3 %; SEM of NT 28 and 79 N); about 25 s each on two threads
+    damped = _cap_steady(0.02, load=11600.0, load_damping=10.0, hold_time=0.5)
+    undamped = _cap_steady(0.02, load=11600.0)
+    assert damped["vertical_force"][0] == pytest.approx(11600.0, rel=0.01)
+    assert damped["sinkage"][0] == pytest.approx(undamped["sinkage"][0], rel=0.03)
+    assert damped["net_traction"][0] == pytest.approx(undamped["net_traction"][0], rel=0.10)

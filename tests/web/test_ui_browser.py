@@ -353,7 +353,9 @@ def test_soil_and_tyre_entered_run_saved_and_found_after_reload(
     p.fill("[name=slip_from]", "0")
     p.fill("[name=slip_to]", "0.5")
     p.fill("[name=slip_step]", "0.1")
+    assert p.locator("#run-name").is_hidden()  # the run's name shows with the checkbox
     p.check("#save-check")
+    p.fill("#run-name", "  Michelin on our loam, 1.4 bar ")
     p.click("#run-curve")
     assert _plotted(p) >= 1
     rolled = p.evaluate("JSON.parse(localStorage.getItem('tm.result')).response.parameters")
@@ -367,8 +369,9 @@ def test_soil_and_tyre_entered_run_saved_and_found_after_reload(
     _open(p, server + "/results")
     p.reload()
     p.locator("body[data-ready]").wait_for(state="attached")
-    row = p.locator("#runs tbody tr", has_text="flexible_on_soft").first
+    row = p.locator("#runs tbody tr", has_text="Michelin on our loam, 1.4 bar").first
     row.wait_for()
+    assert "flexible_on_soft" in row.inner_text()  # the model column
     row.locator("button", has_text="Open").click()
     p.wait_for_function(f"document.querySelector('#status').textContent.includes('{run_id}')")
     assert p.input_value("#inputs [name=model]") == "flexible_on_soft"

@@ -63,6 +63,36 @@ def test_openapi_documents_every_route_with_units(client: Any) -> None:
     assert "[N]" in tractor["weight"]["description"]
 
 
+def test_every_api_route_refuses_a_query_parameter_it_does_not_take(client: Any) -> None:
+    """A misspelt query parameter (?copyfrom=, ?limt=) is 422 naming it on every route,
+    never ignored as if the answer had applied it; nothing is saved or deleted."""
+    import re
+
+    before = {k: len(client.get(f"/api/{k}").json()) for k in ("soils", "runs", "jobs")}
+    checked = 0
+    for route, operations in client.get("/openapi.json").json()["paths"].items():
+        if not route.startswith("/api/"):
+            continue
+        path = re.sub(r"\{[^}]+\}", "x", route)
+        for method in sorted(operations):
+            r = client.request(method.upper(), f"{path}?bogus_param=1")
+            assert r.status_code == 422, (method, route, r.text)
+            no_traceback(r)
+            assert "unknown query parameter 'bogus_param'" in r.json()["detail"], r.text
+            checked += 1
+    assert checked >= 30  # every route of the API (GET, POST, PUT, PATCH, DELETE)
+    # a route's own parameters are listed; a close misspelling is suggested
+    r = client.post("/api/soils?copyfrom=norfolk-sandy-loam")
+    assert r.status_code == 422
+    assert r.json()["detail"] == (
+        "unknown query parameter 'copyfrom'; did you mean copy_from? (allowed: copy_from)"
+    )
+    r = client.get("/api/models?model=bekker")
+    assert r.json()["detail"] == "unknown query parameter 'model': GET /api/models takes none"
+    after = {k: len(client.get(f"/api/{k}").json()) for k in ("soils", "runs", "jobs")}
+    assert after == before
+
+
 def test_models_are_the_registry(client: Any) -> None:
     r = client.get("/api/models")
     assert r.status_code == 200

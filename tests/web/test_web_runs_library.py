@@ -1,6 +1,7 @@
 """The saved-runs library: runs renamed and annotated (PATCH /api/runs/{id}), searched,
 filtered and paged (GET /api/runs?q=&kind=&model=&limit=&offset=, X-Total-Count), and the
-store migration (revision 0003) that gives runs their name and note."""
+store migrations that give runs their name and note (revision 0003) and the name's
+case-folded search key (revision 0004); ``run_name`` at save time."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from typing import Any
 
 import pytest
 import sqlalchemy as sa
-from _web_helpers import SAND, WHEEL, make_client, no_traceback
+from _web_helpers import SAND, WHEEL, make_client, no_traceback, robot_case
 
 from terramech.store import RUN_NAME_MAX, Store, _engine, current_revision, run_name, upgrade
 from terramech.web import Limits
@@ -251,8 +252,8 @@ def test_upgrade_from_0002_names_the_old_runs(db_url: str) -> None:
             )
         )
     engine.dispose()
-    store = Store(db_url)  # opening upgrades to 0003
-    assert store.revision() == "0003"
+    store = Store(db_url)  # opening upgrades to the newest revision
+    assert store.revision() == current_revision(store.engine)
     run = store.get_run("old")
     assert run is not None and run.name == "robot" and run.note is None
     assert run.result == [1] and run.terramech_version == "0.9"
@@ -293,4 +294,119 @@ def test_the_migrations_build_the_tables_the_queries_describe(db_url: str) -> No
     store = Store(db_url)
     with store.engine.connect() as conn:
         assert compare_metadata(MigrationContext.configure(conn), metadata) == []
+    store.close()
+
+
+# ----------------------------------------------------------------------------- run_name
+def test_run_name_given_at_save_names_the_run(lib: Any) -> None:
+    r = lib.post("/api/curve", json={**CURVE, "save": True, "run_name": "  Plot 3, after rain "})
+    assert r.status_code == 200, r.text
+    run = lib.get(f"/api/runs/{r.headers['x-run-id']}").json()
+    assert run["name"] == "Plot 3, after rain"  # the spaces around it removed
+    # the name is not an input of the computation: the inputs are what ran it
+    assert "run_name" not in run["inputs"] and run["inputs"]["model"] == "bekker"
+    case = {k: v for k, v in CURVE.items() if k != "model"}
+    r = lib.post(
+        "/api/compare", json={**case, "models": ["bekker"], "save": True, "run_name": "two"}
+    )
+    assert r.status_code == 200, r.text
+    assert lib.get(f"/api/runs/{r.headers['x-run-id']}").json()["name"] == "two"
+    # without a run_name the name is made from the inputs, as before
+    r = lib.post("/api/curve", json={**CURVE, "save": True})
+    assert lib.get(f"/api/runs/{r.headers['x-run-id']}").json()["name"] == "curve: bekker"
+
+
+def test_run_name_on_the_ballast_and_robot_routes(lib: Any) -> None:
+    ballast = {"tractor_id": "mf5290-bias", "cone_index": "1.2MPa", "drawbar": "15kN",
+               "tyre_sets": False}  # fmt: skip
+    for route, body, name in (
+        ("/api/tractor/ballast", ballast, "MF 5290, heavy plough"),
+        ("/api/robot/budget", {"robot": robot_case(), "run_sweep": False}, "rover, 10 deg"),
+    ):
+        r = lib.post(route, json={**body, "save": True, "run_name": name})
+        assert r.status_code == 200, r.text
+        run = lib.get(f"/api/runs/{r.headers['x-run-id']}").json()
+        assert run["name"] == name and "run_name" not in run["inputs"]
+
+
+def test_run_name_of_a_job_names_the_run_it_saves(lib: Any) -> None:
+    import time
+
+    case = {"model": "bekker", "soil": ["shibly2005-dry-sand"],
+            "wheel": [{"radius": 0.5, "width": 0.3}], "load": "2kN:4kN:1kN",
+            "slip": "0:0.2:0.1"}  # fmt: skip
+    r = lib.post("/api/jobs", json={"kind": "sweep", "case": case, "run_name": "Löss, 3 loads"})
+    assert r.status_code == 202, r.text
+    t0 = time.monotonic()
+    while (job := lib.get(f"/api/jobs/{r.json()['id']}").json())["status"] not in (
+        "done",
+        "failed",
+    ):
+        assert time.monotonic() - t0 < 30.0, job
+        time.sleep(0.05)
+    assert job["status"] == "done", job
+    run = lib.get(f"/api/runs/{job['run_id']}").json()
+    assert run["name"] == "Löss, 3 loads" and "run_name" not in run["inputs"]
+    assert "run_name" not in job["inputs"]
+    assert _names(lib.get("/api/runs", params={"q": "LÖSS"})) == ["Löss, 3 loads"]
+
+
+@pytest.mark.parametrize(
+    ("body", "field", "words"),
+    [
+        ({"save": True, "run_name": "   "}, "run_name", "at least 1 character"),
+        ({"save": True, "run_name": "x" * (RUN_NAME_MAX + 1)}, "run_name", "at most 200"),
+        ({"save": True, "run_name": 7}, "run_name", "valid string"),
+        ({"save": True, "run_name": "a\x00b"}, "run_name", "NUL character"),
+        ({"run_name": "not saved"}, None, "give it with save: true"),
+    ],
+)
+def test_run_name_bad_input_is_422_and_saves_nothing(
+    lib: Any, body: dict[str, Any], field: str | None, words: str
+) -> None:
+    before = lib.get("/api/runs").headers["x-total-count"]
+    r = lib.post("/api/curve", json={**CURVE, **body})
+    assert r.status_code == 422, r.text
+    no_traceback(r)
+    if field is None:
+        assert "run_name" in r.json()["detail"] and words in r.json()["detail"]
+    else:
+        assert r.json()["errors"][0]["field"] == field
+        assert words in r.json()["errors"][0]["message"]
+    assert lib.get("/api/runs").headers["x-total-count"] == before
+
+
+# ----------------------------------------------------------------------------- case folding
+@pytest.mark.parametrize(
+    ("name", "query"),
+    [
+        ("Äcker nach Regen", "äCKER"),  # Latin-1 letters, which SQLite's own lower() keeps
+        ("Straße 4", "STRASSE"),  # a letter whose case-folding is two letters
+        ("ΣΊΣΥΦΟΣ", "σίσυφος"),  # Greek, final sigma included
+        ("Поле 7", "поле"),  # Cyrillic
+    ],
+)
+def test_search_folds_case_past_ascii(lib: Any, name: str, query: str) -> None:
+    rid = lib.ids[1]
+    assert lib.patch(f"/api/runs/{rid}", json={"name": name}).status_code == 200
+    r = lib.get("/api/runs", params={"q": query})
+    assert [x["id"] for x in r.json()] == [rid] and r.headers["x-total-count"] == "1"
+
+
+def test_upgrade_from_0003_keys_the_old_runs(db_url: str) -> None:
+    engine = _engine(db_url)
+    upgrade(engine, "0003")
+    with engine.begin() as conn:  # a run as terramech of store revision 0003 wrote it
+        conn.execute(
+            sa.text(
+                "INSERT INTO runs (id, kind, inputs, result, created_at, terramech_version, "
+                "name) VALUES ('old', 'curve', '{}', '[1]', '2026-01-01 00:00:00', '0.9', "
+                "'Äcker, Straße')"
+            )
+        )
+    engine.dispose()
+    store = Store(db_url)  # opening upgrades to 0004
+    assert store.revision() == "0004"
+    assert [r.id for r in store.search_runs("äcker, strasse")[0]] == ["old"]
+    assert store.get_run("old").name == "Äcker, Straße"  # type: ignore[union-attr]
     store.close()

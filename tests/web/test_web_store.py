@@ -228,6 +228,11 @@ def test_postgresql_store_and_api(postgres_url: str) -> None:
         assert c.patch(f"/api/runs/{rid_run}", json={"name": "PG Plot_1"}).status_code == 200
         assert [x["id"] for x in c.get("/api/runs", params={"q": "pg plot_"}).json()] == [rid_run]
         assert c.get("/api/runs", params={"q": "pg plotx"}).json() == []
+        # case folded past ASCII on a cluster made with LC_ALL=C (lower() folds A-Z only)
+        assert c.patch(f"/api/runs/{rid_run}", json={"name": "Äcker Straße"}).status_code == 200
+        assert [x["id"] for x in c.get("/api/runs", params={"q": "äCKER STRASSE"}).json()] == [
+            rid_run
+        ]
         assert [x["id"] for x in c.get("/api/runs", params={"model": "bekker"}).json()] == [rid_run]
         assert [x["id"] for x in c.get("/api/runs", params={"model": "robot"}).json()] == [sweep]
         assert c.get("/api/runs", params={"limit": 1}).headers["x-total-count"] == "2"

@@ -22,7 +22,7 @@ Examples
 >>> store.get("soils", rid).name
 'my loam'
 >>> store.revision()
-'0003'
+'0004'
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ log = logging.getLogger("terramech.store")
 #: The kinds of record a user keeps.
 KINDS = ("soils", "tyres", "tractors", "robots", "measurements")
 #: The newest schema revision (the last migration script).
-HEAD_REVISION = "0003"
+HEAD_REVISION = "0004"
 #: Longest name of a saved run [characters] (the ``runs.name`` column).
 RUN_NAME_MAX = 200
 #: Longest note of a saved run [characters].
@@ -453,6 +453,7 @@ class Store:
                     terramech_version=version,
                     job_id=job_id,
                     name=name[:RUN_NAME_MAX],
+                    name_key=name[:RUN_NAME_MAX].casefold(),
                 )
             )
         return rid
@@ -495,8 +496,9 @@ class Store:
         Parameters
         ----------
         q : str, optional
-            Text the run's name contains, case-insensitively (``%`` and ``_`` are plain
-            characters; on SQLite only ASCII letters fold case).
+            Text the run's name contains, case-insensitively (Python's ``str.casefold`` on
+            both: ``äcker`` finds ``Äcker``, ``strasse`` finds ``Straße``, on SQLite and
+            PostgreSQL alike); ``%`` and ``_`` are plain characters.
         kind : str, optional
             The run's kind (``curve``, ``compare``, ``ballast``, ``robot``, ``sweep``,
             ``uncertainty``, ``simulate``).
@@ -515,8 +517,11 @@ class Store:
             raise ParameterError(f"limit and offset must be >= 0, got {limit} and {offset}")
         where: list[Any] = []
         if q:
-            pattern = q.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_")
-            where.append(runs.c.name.ilike(f"%{pattern}%", escape="\\"))
+            # the key is the name case-folded by Python where it is written (revision 0004):
+            # the same folding on every database, past ASCII too
+            key = q.casefold()
+            pattern = key.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_")
+            where.append(runs.c.name_key.like(f"%{pattern}%", escape="\\"))
         if kind:
             where.append(runs.c.kind == kind)
         if model:
@@ -552,6 +557,7 @@ class Store:
                     f"got {len(name)}"
                 )
             values["name"] = name
+            values["name_key"] = name.casefold()
         if note is not None:
             if len(note) > RUN_NOTE_MAX:
                 raise ParameterError(

@@ -37,6 +37,8 @@ runs = Table(
     Column("job_id", String(32), nullable=True),  # revision 0002
     Column("name", String(200), nullable=False, default=""),  # revision 0003
     Column("note", Text, nullable=True),  # revision 0003
+    # the name case-folded by Python (str.casefold), what a search compares: revision 0004
+    Column("name_key", Text, nullable=False, default=""),
 )
 
 #: Long work run by the server: status, progress, the run it produced.

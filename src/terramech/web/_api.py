@@ -33,6 +33,7 @@ from terramech.web._build import (
 )
 from terramech.web._limits import Limits
 from terramech.web._models import model_of
+from terramech.web._names import RunName, run_name_field
 from terramech.web._simulate import SimulateJob, prepare_simulation
 
 
@@ -139,6 +140,7 @@ class CurveRequest(_Prediction):
         "the statistics of each measured quantity (MRE, bias, RMSE, R^2, Leite & Oliveira)",
     )
     save: bool = Field(False, description="save the result as a run (X-Run-Id header)")
+    run_name: RunName | None = run_name_field()
 
 
 class CompareRequest(_Prediction):
@@ -151,6 +153,7 @@ class CompareRequest(_Prediction):
         default_factory=dict, description="model name -> its options"
     )
     save: bool = Field(False, description="save the result as a run (X-Run-Id header)")
+    run_name: RunName | None = run_name_field()
 
 
 class _TractorBody(_Body):
@@ -205,6 +208,7 @@ class BallastRequest(_TractorBody):
         True, description="also try the catalogue's other tyre sets of a catalogue tractor"
     )
     save: bool = Field(False, description="save the result as a run (X-Run-Id header)")
+    run_name: RunName | None = run_name_field()
 
 
 class RobotBudgetRequest(_Body):
@@ -219,6 +223,7 @@ class RobotBudgetRequest(_Body):
         "'sweep' holds it",
     )
     save: bool = Field(False, description="save the result as a run (X-Run-Id header)")
+    run_name: RunName | None = run_name_field()
 
 
 class IdentifyRequest(_Body):
@@ -273,6 +278,7 @@ class SweepJob(_Body):
     """A sweep (terramech.analysis.sweep) of a sweep case (the sweep case file's keys)."""
 
     kind: Literal["sweep"]
+    run_name: RunName | None = run_name_field("when the job is done")
     case: dict[str, Any] = Field(
         description="the keys of a sweep case file (docs/sweeps.md): model, soil, wheel or "
         "tyre, load, slip, options, design, sample; or model = 'tractor' with tractor, "
@@ -286,6 +292,7 @@ class UncertaintyJob(_Prediction):
     """An uncertainty band (terramech.analysis.propagate) of one model's curve."""
 
     kind: Literal["uncertainty"]
+    run_name: RunName | None = run_name_field("when the job is done")
     model: str = Field(description="registry name")
     options: dict[str, Any] = Field(default_factory=dict, description="model options")
     spread: dict[str, Any] = Field(

@@ -20,6 +20,7 @@ from pydantic import BaseModel
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from terramech import __version__, catalogue
+from terramech._validation import reject_unknown
 from terramech.casefile import soil_from_dict, tyre_from_dict
 from terramech.errors import ParameterError, TerramechError, UnknownModelError
 from terramech.registry import models
@@ -254,6 +255,40 @@ def _is_loopback(host: str | None) -> bool:
         return False
 
 
+_QUERY_NAMES: dict[int, frozenset[str]] = {}  # id(route) -> its query parameters
+
+
+def _query_names(route: Any) -> frozenset[str]:
+    """The query parameters a route declares (its own and its dependencies'); the routes
+    live as long as the process, so their ids are stable keys."""
+    names = _QUERY_NAMES.get(id(route))
+    if names is None:
+        found: set[str] = set()
+        todo = [getattr(route, "dependant", None)]
+        while todo:
+            dep = todo.pop()
+            if dep is not None:
+                found.update(p.alias for p in dep.query_params)
+                todo.extend(dep.dependencies)
+        names = _QUERY_NAMES[id(route)] = frozenset(found)
+    return names
+
+
+def _known_query(request: Request) -> None:
+    """Refuse a query parameter the route does not take (422): a misspelt one (``?copyfrom=``,
+    ``?limt=``) would otherwise be ignored and the answer look as if it had been applied."""
+    route = request.scope.get("route")
+    if route is None or not request.query_params:
+        return
+    allowed = _query_names(route)
+    given = list(request.query_params.keys())
+    if not allowed:
+        raise ParameterError(
+            f"unknown query parameter {given[0]!r}: {request.method} {route.path} takes none"
+        )
+    reject_unknown("query parameter", given, allowed)
+
+
 def _auth(token: str | None, no_auth: bool) -> Callable[[Request], None]:
     def check(request: Request) -> None:
         if token is not None:
@@ -472,7 +507,7 @@ def create_app(
     # FastAPI reads the body before the route's dependencies run: the handlers of body
     # errors check the token first too (terramech.web._app._refused)
     app.state.auth = _auth(token, no_auth)
-    api = APIRouter(prefix="/api", dependencies=[Depends(app.state.auth)])
+    api = APIRouter(prefix="/api", dependencies=[Depends(app.state.auth), Depends(_known_query)])
 
     @api.get("/models", tags=["models"], summary="The registered models")
     def list_models() -> list[dict[str, Any]]:
@@ -553,14 +588,20 @@ def create_app(
         _record_routes(api, kind, store, limits)
 
     def _saved(kind: str, inputs: BaseModel, result: Any, save: bool) -> JSONResponse:
+        name = getattr(inputs, "run_name", None)
+        if name is not None and not save:
+            raise ParameterError(
+                f"run_name ({name!r}) names the run that is saved: give it with save: true"
+            )
         content = _api.jsonable(result)
         headers = {}
         if save:
             rid = store.add_run(
                 kind,
-                _api.jsonable(inputs.model_dump(exclude_none=True)),
+                _api.jsonable(inputs.model_dump(exclude_none=True, exclude={"run_name"})),
                 content,
                 version=__version__,
+                name=name,
             )
             headers = {"X-Run-Id": rid, "Location": f"/api/runs/{rid}"}
         return JSONResponse(content, headers=headers)
@@ -617,12 +658,12 @@ def create_app(
             work = _api.sweep_work(prepared)
         else:
             work = _api.uncertainty_work(prepared, req)
-        inputs = _api.jsonable(req.model_dump(exclude_none=True))
+        inputs = _api.jsonable(req.model_dump(exclude_none=True, exclude={"run_name"}))
 
         def run(_inputs: dict[str, Any], progress: Any) -> Any:
             return _api.jsonable(work(_inputs, progress))
 
-        jid = runner.submit(req.kind, inputs, client, run)
+        jid = runner.submit(req.kind, inputs, client, run, name=req.run_name)
         store.update_job(jid, only_active=True, total=total)
         return JSONResponse(
             {"id": jid, "status": "queued"},

@@ -45,12 +45,15 @@ class JobRunner:
         self._cancel: dict[str, threading.Event] = {}
         self._lock = threading.Lock()
 
-    def submit(self, kind: str, inputs: dict[str, Any], client: str, work: Work) -> str:
-        """Record a queued job and start it; returns its id."""
+    def submit(
+        self, kind: str, inputs: dict[str, Any], client: str, work: Work, name: str | None = None
+    ) -> str:
+        """Record a queued job and start it; returns its id. ``name``: the name of the run
+        it saves (default: made from its kind and inputs)."""
         jid = self.store.add_job(kind, inputs, client)
         with self._lock:
             self._cancel[jid] = threading.Event()
-        self.pool.submit(self._run, jid, kind, inputs, work)
+        self.pool.submit(self._run, jid, kind, inputs, work, name)
         return jid
 
     def cancel(self, jid: str) -> bool:
@@ -63,7 +66,9 @@ class JobRunner:
             jid, only_active=True, status="cancelled", error="cancelled by the user"
         )
 
-    def _run(self, jid: str, kind: str, inputs: dict[str, Any], work: Work) -> None:
+    def _run(
+        self, jid: str, kind: str, inputs: dict[str, Any], work: Work, name: str | None = None
+    ) -> None:
         with self._lock:
             flag = self._cancel[jid]
         try:
@@ -85,7 +90,9 @@ class JobRunner:
             result = work(inputs, progress)
             if flag.is_set():
                 return
-            run_id = self.store.add_run(kind, inputs, result, version=__version__, job_id=jid)
+            run_id = self.store.add_run(
+                kind, inputs, result, version=__version__, job_id=jid, name=name
+            )
             self.store.update_job(jid, only_active=True, status="done", progress=1.0, run_id=run_id)
         except Cancelled:
             pass  # the row already says cancelled

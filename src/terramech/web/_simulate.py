@@ -27,6 +27,7 @@ from terramech._validation import check_range
 from terramech.errors import ParameterError, TerramechError
 from terramech.units import parse_quantity
 from terramech.web._limits import Limits
+from terramech.web._names import RunName, run_name_field
 
 __all__ = ["SimulateJob", "prepare_simulation", "simulation_size", "simulation_work"]
 
@@ -58,6 +59,7 @@ class SimulateJob(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     kind: Literal["simulate"]
+    run_name: RunName | None = run_name_field("when the job is done")
     material: str = Field(
         "norfolk-sandy-loam", description="catalogue material id (GET /api/catalogue/materials)"
     )

@@ -82,6 +82,20 @@ function showErrors(res, root) {
   status("");
 }
 
+/* the "Save as a run" checkbox and the optional name of the run it saves (run_name) */
+function withSave(body) {
+  const check = $("#save-check");
+  if (!check || !check.checked) return body;
+  const name = ($("#run-name") || { value: "" }).value.trim();
+  return name ? { ...body, save: true, run_name: name } : { ...body, save: true };
+}
+function initSaveName() {
+  const check = $("#save-check"), name = $("#run-name");
+  if (!check || !name) return;
+  const show = () => { name.hidden = !check.checked; };
+  check.addEventListener("change", () => { show(); if (check.checked) name.focus(); });
+  show();
+}
 async function busy(button, work) {
   button.disabled = true;
   try { return await work(); } finally { button.disabled = false; }
@@ -404,7 +418,7 @@ function initResults() {
     }
     $("#result-kind").textContent = result.kind === "sweep" ? "(drawbar sweep)" : `(${result.request.model} curve)`;
     for (const [k, v] of Object.entries(result.request)) {
-      if (k === "save" || k === "measurement_id") continue;
+      if (k === "save" || k === "run_name" || k === "measurement_id") continue;
       const complex = typeof v === "object" && v !== null;
       const input = complex ? el("textarea", { name: k, rows: "2", "data-json": "1", spellcheck: "false" }) : el("input", { name: k, autocomplete: "off" });
       input.value = complex ? JSON.stringify(v) : String(v);
@@ -420,7 +434,7 @@ function initResults() {
       cell: (r, k, i) => (editable && k === "slip" ? el("td", {}, el("input", { class: "slip-cell", value: String(r.slip), inputmode: "decimal", "aria-label": `slip ${i + 1}` })) : null),
     });
     $("#data-table").append(editable ? el("p", { class: "hint", text: "The slip column is editable: change a slip and re-run." }) : "", tab);
-    $("#save-run").hidden = result.kind !== "curve";
+    $("#save-run").hidden = $("#run-name").hidden = result.kind !== "curve";
   }
   async function rerun(save) {
     let body; try { body = readForm(form); } catch (e) { localError(e); return; }
@@ -430,11 +444,11 @@ function initResults() {
       const orig = flatten(resultTable(result).data.slip);
       if (slips.some((s, i) => s !== orig[i])) body.slip = slips.filter((s) => s !== undefined);
     }
-    if (save) body.save = true;
+    const name = $("#run-name").value.trim();
     status("Computing…");
-    const r = await api("POST", ENDPOINTS[result.kind], body);
+    const r = await api("POST", ENDPOINTS[result.kind], save ? { ...body, save: true, ...(name ? { run_name: name } : {}) } : body);
     if (!r.ok) { showErrors(r, form); return; }
-    result = { kind: result.kind, request: Object.fromEntries(Object.entries(body).filter(([k]) => k !== "save")), response: r.data };
+    result = { kind: result.kind, request: Object.fromEntries(Object.entries(body).filter(([k]) => k !== "save" && k !== "run_name")), response: r.data };
     store.set("result", result); render();
     const rid = r.headers.get("X-Run-Id");
     status(rid ? `Re-run and saved as run ${rid}.` : "Re-run: the table below is the new result.");
@@ -601,12 +615,10 @@ async function initCurve() {
   $("#download-json").addEventListener("click", () => curve && download(`${curve.model}-curve.json`, JSON.stringify(curve, null, 2), "application/json"));
   $("#run-curve").addEventListener("click", (ev) => busy(ev.target, async () => {
     let body; try { body = curveBody(form); } catch (e) { localError(e); return; }
-    if ($("#save-check").checked) body.save = true;
     status(`Computing ${body.model}…`);
-    const r = await api("POST", "/api/curve", body);
+    const r = await api("POST", "/api/curve", withSave(body));
     if (!r.ok) { showErrors(r, form); return; }
     clearErrors(form);
-    delete body.save;
     store.set("curve-case", body);
     store.set("result", { kind: "curve", request: body, response: r.data });
     const rid = r.headers.get("X-Run-Id");
@@ -1410,8 +1422,7 @@ async function initRobot() {
   gsel.addEventListener("change", () => last && last.result.sweep && drawSweep(last.result.sweep));
   $("#run-budget").addEventListener("click", (ev) => busy(ev.target, async () => {
     let c; try { c = await readCase(); } catch (e) { localError(e); return; }
-    const body = { robot: c };
-    if ($("#save-check").checked) body.save = true;
+    const body = withSave({ robot: c });
     status(c.sweep ? "Computing the budget and the wheel design sweep…" : "Computing the budget…");
     const r = await api("POST", "/api/robot/budget", body);
     if (!r.ok) { showRobotErrors(r); return; }
@@ -1493,7 +1504,7 @@ async function initBallast() {
     const { band_low, band_high, ...body } = f;
     if (band_low !== undefined || band_high !== undefined) body.band = [band_low, band_high];
     status("Working out the ballast…");
-    const r = await api("POST", "/api/tractor/ballast", $("#save-check").checked ? { ...body, save: true } : body);
+    const r = await api("POST", "/api/tractor/ballast", withSave(body));
     if (!r.ok) {
       showErrors(r, form);
       // the band is two inputs here: its refusal goes next to the first
@@ -1572,6 +1583,7 @@ document.addEventListener("DOMContentLoaded", () => {
   const lib = $("[data-library]");
   const init = lib ? () => initLibrary(lib) : { prediction: initPrediction, results: initResults, graphs: initGraphs, test: initTest, curve: initCurve, robot: initRobot, ballast: initBallast,
     compare: initCompare, identify: initIdentify, calibrate: initCalibrate, jobs: initJobs }[page];
+  initSaveName();
   Promise.resolve(init ? init() : null)
     .catch((e) => { const fe = $("#form-error"); if (fe) fe.textContent = "Error on this page: " + (e && e.message ? e.message : e); console.error(e); })
     .finally(() => { document.body.dataset.ready = "1"; });  // the page has what it needs (tests wait for it)

@@ -55,6 +55,7 @@ def test_ballast_saved_as_a_run_csv_and_reopened(
     p.fill("[name=drawbar]", "22kN")
     p.fill("[name=cone_index]", "600kPa")
     p.check("#save-check")
+    p.fill("#run-name", "MF 5290 on the wet headland")
     p.click("#run-ballast")
     _wait_status(p, "Saved as run")
     rid = p.locator("#status").inner_text().split("Saved as run ")[1].split(".")[0]
@@ -64,9 +65,11 @@ def test_ballast_saved_as_a_run_csv_and_reopened(
     assert run["data"]["inputs"]["drawbar"] == "22kN"
     advice = run["data"]["result"]
     assert advice["verdict"] == verdict
-    # the saved runs list it
+    # the saved runs list it, by the name given
+    assert run["data"]["name"] == "MF 5290 on the wet headland"
     row = p.locator("#runs tbody tr", has_text="mf5290-bias")
     assert row.count() == 1 and "22kN" in row.inner_text()
+    assert "MF 5290 on the wet headland" in row.inner_text()
     # the CSV: the tables shown, each with its units, the values the API saved
     with p.expect_download() as d:
         p.click("#download-csv")
@@ -104,6 +107,16 @@ def test_ballast_saved_as_a_run_csv_and_reopened(
     p.locator("body[data-ready]").wait_for(state="attached")
     _wait_status(p, f"Opened run {rid}")
     assert p.locator("#verdict").inner_text() == verdict
+    # past 20 ballast runs the page lists the newest 20 and says where the others are
+    for i in range(20):
+        body = {"tractor_id": "mf5290-bias", "drawbar": f"{10 + i}kN", "cone_index": "600kPa",
+                "tyre_sets": False, "save": True}  # fmt: skip
+        assert _api(p, "POST", "/api/tractor/ballast", body)["status"] == 200
+    _open(p, server + "/ballast")
+    p.locator("#runs p.hint", has_text="The newest 20 of 21 saved ballast runs").wait_for()
+    assert p.locator("#runs tbody tr").count() == 20
+    assert "MF 5290 on the wet headland" not in p.locator("#runs").inner_text()  # the oldest
+    _shot(page, tmp_path, artefact_dir, "ballast-runs-newest-20")
     page.clean()
 
 

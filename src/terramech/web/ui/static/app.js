@@ -82,6 +82,15 @@ function showErrors(res, root) {
   status("");
 }
 
+/* the Robot and Ballast pages list the newest KIND_RUNS runs of their kind; the rest are
+   found on the Results page (search, pages) */
+const KIND_RUNS = 20;
+function moreRuns(w, r, kind) {
+  const total = Number(r.headers.get("X-Total-Count") || r.data.length);
+  if (total > r.data.length)
+    w.append(el("p", { class: "hint" }, `The newest ${r.data.length} of ${total} saved ${kind} runs; `,
+      el("a", { href: "/results", text: "the Results page" }), " searches and pages them all."));
+}
 /* the "Save as a run" checkbox and the optional name of the run it saves (run_name) */
 function withSave(body) {
   const check = $("#save-check");
@@ -1433,17 +1442,19 @@ async function initRobot() {
     if (rid) listRuns();
   }));
   async function listRuns() {
-    const r = await api("GET", "/api/runs?kind=robot");
+    const r = await api("GET", `/api/runs?kind=robot&limit=${KIND_RUNS}`);
     const w = $("#runs"); w.innerHTML = "";
     if (!r.ok) { showErrors(r); return; }
     const runs = r.data;
     if (!runs.length) { w.append(el("p", { class: "hint", text: "No saved robot runs yet (tick 'Save as a run' and compute)." })); return; }
-    w.append(table(runs, [["created_at", "saved"], ["title", "robot"], ["open", ""]], {
-      text: ["created_at", "title"],
+    w.append(table(runs, [["name", "name"], ["created_at", "saved (UTC)"], ["title", "robot"], ["open", ""]], {
+      text: ["name", "created_at", "title"],
       cell: (run, k) => (k === "open" ? el("td", {}, el("button", { type: "button", class: "secondary", text: "Open", onclick: () => openRun(run.id) }))
+        : k === "name" ? el("td", { class: "text", text: run.name || "" })
         : k === "title" ? el("td", { class: "text", text: (run.inputs && run.inputs.robot && (run.inputs.robot.title || (run.inputs.robot.robot || {}).name)) || run.id })
         : k === "created_at" ? el("td", { class: "text", text: run.created_at.slice(0, 19).replace("T", " ") }) : null),
     }));
+    moreRuns(w, r, "robot");
   }
   async function openRun(id) {
     const r = await api("GET", `/api/runs/${id}`);
@@ -1519,18 +1530,20 @@ async function initBallast() {
     if (rid) listRuns();
   }));
   async function listRuns() {
-    const r = await api("GET", "/api/runs?kind=ballast");
+    const r = await api("GET", `/api/runs?kind=ballast&limit=${KIND_RUNS}`);
     const w = $("#runs"); w.innerHTML = "";
     if (!r.ok) { showErrors(r); return; }
     const runs = r.data;
     if (!runs.length) { w.append(el("p", { class: "hint", text: "No saved ballast runs yet (tick 'Save as a run' and advise)." })); return; }
-    w.append(table(runs, [["created_at", "saved"], ["tractor", "tractor"], ["drawbar", "drawbar force"], ["open", ""]], {
-      text: ["created_at", "tractor", "drawbar"],
+    w.append(table(runs, [["name", "name"], ["created_at", "saved (UTC)"], ["tractor", "tractor"], ["drawbar", "drawbar force"], ["open", ""]], {
+      text: ["name", "created_at", "tractor", "drawbar"],
       cell: (run, k) => (k === "open" ? el("td", {}, el("button", { type: "button", class: "secondary", text: "Open", onclick: () => openRun(run.id) }))
+        : k === "name" ? el("td", { class: "text", text: run.name || "" })
         : k === "tractor" ? el("td", { class: "text", text: (run.inputs && run.inputs.tractor_id) || "" })
         : k === "drawbar" ? el("td", { class: "text", text: fmt(run.inputs && run.inputs.drawbar) })
         : k === "created_at" ? el("td", { class: "text", text: run.created_at.slice(0, 19).replace("T", " ") }) : null),
     }));
+    moreRuns(w, r, "ballast");
   }
   async function openRun(id) {
     const r = await api("GET", `/api/runs/${id}`);

@@ -259,9 +259,11 @@ HEAVY_DAMPED_DX10 = (0.1619, 1390.0)
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::terramech.continuum.wheel.FarWallWarning")
 @pytest.mark.filterwarnings("ignore::terramech.errors.OutOfRangeWarning")
-def test_cap_at_the_heaviest_load_on_the_finest_grid_runs_undamped():
+def test_regression_cap_at_the_heaviest_load_on_the_finest_grid_runs_undamped():
     # the run of test_cap_calibrated_2d_at_the_heaviest_load[0.01] (about 5 minutes on one
-    # thread); measured 162.0 +- 1.8 mm, 1373.8 +- 77 N, vertical force 11601 N
+    # thread); measured 162.0 +- 1.8 mm, 1373.8 +- 77 N, vertical force 11601 N. The load
+    # balance is physics; the agreement is with our own damped run's recorded figures, so a
+    # regression pin (the damped/undamped agreement itself is run on dx 20 mm below)
     st = _cap_steady(0.01, load=11600.0)
     assert st["vertical_force"][0] == pytest.approx(11600.0, rel=0.01)
     assert st["sinkage"][0] == pytest.approx(HEAVY_DAMPED_DX10[0], rel=0.03)

@@ -241,17 +241,22 @@ def test_openapi_documents_the_parameters_and_the_header(lib: Any) -> None:
 
 
 # ----------------------------------------------------------------------------- store
-def test_upgrade_from_0002_names_the_old_runs(db_url: str) -> None:
+def _old_run(db_url: str, revision: str, kind: str, **columns: str) -> None:
+    """A database at ``revision`` holding one run ``'old'`` as terramech of that revision
+    wrote it (its other ``columns``: the name of revision 0003)."""
     engine = _engine(db_url)
-    upgrade(engine, "0002")
-    with engine.begin() as conn:  # a run as terramech of store revision 0002 wrote it
+    upgrade(engine, revision)
+    row = {"id": "old", "kind": kind, "inputs": "{}", "result": "[1]",
+           "created_at": "2026-01-01 00:00:00", "terramech_version": "0.9", **columns}  # fmt: skip
+    with engine.begin() as conn:
         conn.execute(
-            sa.text(
-                "INSERT INTO runs (id, kind, inputs, result, created_at, terramech_version) "
-                "VALUES ('old', 'robot', '{}', '[1]', '2026-01-01 00:00:00', '0.9')"
-            )
+            sa.text(f"INSERT INTO runs ({', '.join(row)}) VALUES (:{', :'.join(row)})"), row
         )
     engine.dispose()
+
+
+def test_upgrade_from_0002_names_the_old_runs(db_url: str) -> None:
+    _old_run(db_url, "0002", "robot")
     store = Store(db_url)  # opening upgrades to the newest revision
     assert store.revision() == current_revision(store.engine)
     run = store.get_run("old")
@@ -394,17 +399,7 @@ def test_search_folds_case_past_ascii(lib: Any, name: str, query: str) -> None:
 
 
 def test_upgrade_from_0003_keys_the_old_runs(db_url: str) -> None:
-    engine = _engine(db_url)
-    upgrade(engine, "0003")
-    with engine.begin() as conn:  # a run as terramech of store revision 0003 wrote it
-        conn.execute(
-            sa.text(
-                "INSERT INTO runs (id, kind, inputs, result, created_at, terramech_version, "
-                "name) VALUES ('old', 'curve', '{}', '[1]', '2026-01-01 00:00:00', '0.9', "
-                "'Äcker, Straße')"
-            )
-        )
-    engine.dispose()
+    _old_run(db_url, "0003", "curve", name="Äcker, Straße")
     store = Store(db_url)  # opening upgrades to 0004
     assert store.revision() == "0004"
     assert [r.id for r in store.search_runs("äcker, strasse")[0]] == ["old"]

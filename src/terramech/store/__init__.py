@@ -114,6 +114,12 @@ def run_name(kind: str, inputs: Mapping[str, Any]) -> str:
     return text[:RUN_NAME_MAX]
 
 
+def _name_columns(name: str) -> dict[str, str]:
+    """A run's name and its search key, the name case-folded by Python (revision 0004): the
+    same folding on every database, past ASCII too."""
+    return {"name": name, "name_key": name.casefold()}
+
+
 def _now() -> _dt.datetime:
     return _dt.datetime.now(_dt.UTC)
 
@@ -441,7 +447,7 @@ class Store:
 
         ``name`` (at most :data:`RUN_NAME_MAX` characters) defaults to :func:`run_name`."""
         rid = _new_id()
-        name = run_name(kind, inputs) if name is None else name
+        name = (run_name(kind, inputs) if name is None else name)[:RUN_NAME_MAX]
         with self._write() as conn:
             conn.execute(
                 runs.insert().values(
@@ -452,8 +458,7 @@ class Store:
                     created_at=_now(),
                     terramech_version=version,
                     job_id=job_id,
-                    name=name[:RUN_NAME_MAX],
-                    name_key=name[:RUN_NAME_MAX].casefold(),
+                    **_name_columns(name),
                 )
             )
         return rid
@@ -517,9 +522,7 @@ class Store:
             raise ParameterError(f"limit and offset must be >= 0, got {limit} and {offset}")
         where: list[Any] = []
         if q:
-            # the key is the name case-folded by Python where it is written (revision 0004):
-            # the same folding on every database, past ASCII too
-            key = q.casefold()
+            key = q.casefold()  # as the key was folded where the name was written
             pattern = key.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_")
             where.append(runs.c.name_key.like(f"%{pattern}%", escape="\\"))
         if kind:
@@ -556,8 +559,7 @@ class Store:
                     f"name must be 1 to {RUN_NAME_MAX} characters (not only spaces), "
                     f"got {len(name)}"
                 )
-            values["name"] = name
-            values["name_key"] = name.casefold()
+            values.update(_name_columns(name))
         if note is not None:
             if len(note) > RUN_NOTE_MAX:
                 raise ParameterError(

@@ -255,23 +255,16 @@ def _is_loopback(host: str | None) -> bool:
         return False
 
 
-_QUERY_NAMES: dict[int, frozenset[str]] = {}  # id(route) -> its query parameters
-
-
-def _query_names(route: Any) -> frozenset[str]:
-    """The query parameters a route declares (its own and its dependencies'); the routes
-    live as long as the process, so their ids are stable keys."""
-    names = _QUERY_NAMES.get(id(route))
-    if names is None:
-        found: set[str] = set()
-        todo = [getattr(route, "dependant", None)]
-        while todo:
-            dep = todo.pop()
-            if dep is not None:
-                found.update(p.alias for p in dep.query_params)
-                todo.extend(dep.dependencies)
-        names = _QUERY_NAMES[id(route)] = frozenset(found)
-    return names
+def _query_names(route: Any) -> set[str]:
+    """The query parameters a route declares: its own and its dependencies'."""
+    found: set[str] = set()
+    todo = [getattr(route, "dependant", None)]
+    while todo:
+        dep = todo.pop()
+        if dep is not None:
+            found.update(p.alias for p in dep.query_params)
+            todo.extend(dep.dependencies)
+    return found
 
 
 def _known_query(request: Request) -> None:

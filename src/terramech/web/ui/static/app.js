@@ -91,10 +91,11 @@ function moreRuns(w, r, kind) {
     w.append(el("p", { class: "hint" }, `The newest ${r.data.length} of ${total} saved ${kind} runs; `,
       el("a", { href: "/results", text: "the Results page" }), " searches and pages them all."));
 }
-/* the "Save as a run" checkbox and the optional name of the run it saves (run_name) */
-function withSave(body) {
+/* the request body, saved as a run when `save` says so (default: the "Save as a run"
+   checkbox), with the optional name of the run it saves (run_name) */
+function withSave(body, save) {
   const check = $("#save-check");
-  if (!check || !check.checked) return body;
+  if (!(save ?? (check !== null && check.checked))) return body;
   const name = ($("#run-name") || { value: "" }).value.trim();
   return name ? { ...body, save: true, run_name: name } : { ...body, save: true };
 }
@@ -427,7 +428,7 @@ function initResults() {
     }
     $("#result-kind").textContent = result.kind === "sweep" ? "(drawbar sweep)" : `(${result.request.model} curve)`;
     for (const [k, v] of Object.entries(result.request)) {
-      if (k === "save" || k === "run_name" || k === "measurement_id") continue;
+      if (k === "save" || k === "measurement_id") continue;  // a saved run's inputs hold save
       const complex = typeof v === "object" && v !== null;
       const input = complex ? el("textarea", { name: k, rows: "2", "data-json": "1", spellcheck: "false" }) : el("input", { name: k, autocomplete: "off" });
       input.value = complex ? JSON.stringify(v) : String(v);
@@ -453,11 +454,10 @@ function initResults() {
       const orig = flatten(resultTable(result).data.slip);
       if (slips.some((s, i) => s !== orig[i])) body.slip = slips.filter((s) => s !== undefined);
     }
-    const name = $("#run-name").value.trim();
     status("Computing…");
-    const r = await api("POST", ENDPOINTS[result.kind], save ? { ...body, save: true, ...(name ? { run_name: name } : {}) } : body);
+    const r = await api("POST", ENDPOINTS[result.kind], withSave(body, save));
     if (!r.ok) { showErrors(r, form); return; }
-    result = { kind: result.kind, request: Object.fromEntries(Object.entries(body).filter(([k]) => k !== "save" && k !== "run_name")), response: r.data };
+    result = { kind: result.kind, request: body, response: r.data };
     store.set("result", result); render();
     const rid = r.headers.get("X-Run-Id");
     status(rid ? `Re-run and saved as run ${rid}.` : "Re-run: the table below is the new result.");
